@@ -31,11 +31,15 @@ def line_chart(
     max_points: int = 600,
     bands: Sequence[tuple[float, float, str]] = (),
     step: bool = False,
+    time_axis: str = "",
 ) -> str:
     """One polyline per named series of ``(x, y)``; NaN breaks a line. Returns ``<svg>``.
 
     ``bands``: ``(x0, x1, label)`` spans shaded behind the lines (critical intervals);
-    ``step``: draw step lines (scores that hold a value until the next frame).
+    ``step``: draw step lines (scores that hold a value until the next frame);
+    ``time_axis``: names the time axis of ``x`` (``analysis``, ``recording``) and puts the
+    x mapping on the ``<svg>`` (``data-x0``, ``data-x1`` in x units, ``data-left``,
+    ``data-width`` in px) for the playback cursor (``/static/playback.js``).
     """
     left, right, top, bottom = 48, 12, 24, 36
     pw, ph = width - left - right, height - top - bottom
@@ -55,9 +59,15 @@ def line_chart(
     def sy(v: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         return top + (1 - (v - y0) / (y1 - y0)) * ph
 
+    axis = (
+        f'data-time-axis="{escape(time_axis)}" data-x0="{x0:.6g}" data-x1="{x1:.6g}" '
+        f'data-left="{left}" data-width="{pw}" data-top="{top}" data-height="{ph}" '
+        if time_axis
+        else ""
+    )
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" class="plot" width="{width}" height="{height}" '
-        f'viewBox="0 0 {width} {height}" role="img" {FONT} aria-label="{escape(title)}">',
+        f'viewBox="0 0 {width} {height}" role="img" {axis}{FONT} aria-label="{escape(title)}">',
         f'<text x="{left}" y="16" class="plot-title">{escape(title)}</text>',
         f'<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="#999"/>',
     ]

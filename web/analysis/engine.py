@@ -126,6 +126,18 @@ def choose_skeleton(
     return Skeleton(series, up, offset, f"camera {sid}, camera space, floor plane as up{why}")
 
 
+def worker_skeleton(
+    recording: Recording,
+    poses: Mapping[str, npt.ArrayLike] | None = None,
+    poses_label: str = "",
+) -> Skeleton:
+    """The skeleton the analysis uses: :func:`choose_skeleton` with the simulator's true poses
+    when the recording carries them (exact poses beat a registration), else ``poses``."""
+    if (truth := known_poses(recording)) is not None:
+        poses, poses_label = truth, "the simulator's true camera poses"
+    return choose_skeleton(recording, poses, poses_label)
+
+
 def _floor(planes: npt.NDArray[Any]) -> tuple[tuple[float, float, float], float]:
     """Median floor plane of a camera: ``(up, offset)``; the world up if it has none."""
     p = np.asarray(planes, dtype=float)
@@ -348,9 +360,7 @@ def analyse_recording(
     """Choose the skeleton, map the station, run every method (``ValidationError`` if it
     cannot be analysed, with the reason). ``poses`` (an accepted registration) fuse a real
     recording; a simulated one is fused with its true poses."""
-    if (truth := known_poses(recording)) is not None:  # simulated: exact poses beat a registration
-        poses, poses_label = truth, "the simulator's true camera poses"
-    skeleton = choose_skeleton(recording, poses, poses_label)
+    skeleton = worker_skeleton(recording, poses, poses_label)
     st, notes = station_input(station, worker, marks)
     analysis = analyze_series(
         skeleton.series, st, up=skeleton.up, floor_offset_m=skeleton.floor_offset_m

@@ -136,6 +136,7 @@ def tracking_chart(data: dict[str, dict[str, list[Any]]]) -> str:
     return line_chart(
         {sid: (_nan(d["t_s"]), _nan(d["share"])) for sid, d in data.items()},
         title="Tracked joints per body and frame",
+        time_axis="recording",
         x_label="time (s)",
         y_label="share tracked",
         y_range=(0.0, 1.0),
@@ -151,6 +152,7 @@ def angles_svg(a: SessionAnalysis) -> str:
     return line_chart(
         {k: (t, _nan(v)) for k, v in a.timeline.get("angles", {}).items()},
         title="Joint angles (sustained critical postures shaded)",
+        time_axis="analysis",
         x_label="time (s)",
         y_label="degrees",
         bands=critical_bands(a),
@@ -162,6 +164,7 @@ def scores_svg(a: SessionAnalysis) -> str:
     return line_chart(
         {k.upper(): (t, _nan(v)) for k, v in a.timeline.get("scores", {}).items()},
         title="Scores per frame: RULA 1–7, REBA 1–15, OWAS 1–4",
+        time_axis="analysis",
         x_label="time (s)",
         y_label="score",
         y_range=(0.0, 15.0),

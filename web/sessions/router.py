@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import APIRouter, Depends, File, Form, Query, UploadFile
 from fastapi.responses import Response
@@ -14,7 +14,7 @@ from web.analysis.service import get_analysis
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
 from web.errors import NotFound
 from web.schemas import Page
-from web.sessions import service
+from web.sessions import playback, service
 from web.sessions.models import RecordingSession
 from web.sessions.schemas import AnalysisPublic, SessionPublic, TaskMarksUpdate
 
@@ -131,3 +131,24 @@ def key_frame(index: int, a: AnalysisDep) -> Response:
     if not 0 <= index < len(frames):
         raise NotFound(f"no key frame {index}; this analysis has {len(frames)}")
     return Response(frames[index]["svg"], media_type="image/svg+xml")
+
+
+@router.get("/{session_id}/frames")
+def playback_frames(
+    row: SessionRowDep,
+    session: SessionDep,
+    settings: SettingsDep,
+    start_s: Annotated[
+        float, Query(ge=0, le=86_400, allow_inf_nan=False, description="from (s)")
+    ] = 0.0,
+    stop_s: Annotated[
+        float | None, Query(gt=0, le=86_400, allow_inf_nan=False, description="to (s)")
+    ] = None,
+    step: Annotated[int, Query(ge=1, le=10_000, description="every step-th frame")] = 1,
+) -> dict[str, Any]:
+    """The analysed skeleton for playback: joint positions per frame (metres, world frame or
+    the camera's floor frame, y up), ``t_s`` from its first frame (the plots' time axis) and
+    ``timestamp_ns``; every ``step``-th frame from ``start_s`` to ``stop_s``, at most
+    5000 a request (422 beyond, or for a window outside the recording)."""
+    pb = playback.playback_of(session, settings, row)
+    return playback.frames(pb, start_s=start_s, stop_s=stop_s, step=step)

@@ -1,7 +1,7 @@
 // The live view: fused skeletons from /api/live/stream (server-sent events) drawn from above
 // (x/z, the 6 x 6 m area around the world origin) and in a fixed oblique projection, with each
-// person's live RULA and REBA; start/stop of a recording and task marks over /api/live/recording.
-// Ours, no library.
+// person's live RULA and REBA (drawing: /static/skeleton.js); start/stop of a recording and
+// task marks over /api/live/recording. Ours, no library.
 "use strict";
 (function () {
   const root = document.getElementById("live");
@@ -9,50 +9,15 @@
   const $ = (id) => document.getElementById(id);
   const bones = JSON.parse(root.dataset.bones);
   const csrf = root.dataset.csrf;
-  const HALF = 3.0; // metres: the area is -3..3 in x and z
-  const COLORS = ["#1d3557", "#e63946", "#2a9d8f", "#f4a261", "#6a4c93", "#8d6e63"];
+  const S = window.ErgotrackSkeleton; // /static/skeleton.js
   const text = (tag, value) => { const e = document.createElement(tag); e.textContent = value; return e; };
   let count = 0;
 
-  function grid(ctx, w, h, toXY) {
-    ctx.strokeStyle = "#ddd"; ctx.lineWidth = 1;
-    for (let v = -HALF; v <= HALF + 1e-9; v += 1) {
-      let a = toXY([v, 0, -HALF]), b = toXY([v, 0, HALF]);
-      ctx.beginPath(); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();
-      a = toXY([-HALF, 0, v]); b = toXY([HALF, 0, v]);
-      ctx.beginPath(); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();
-    }
-  }
-
-  function draw(canvas, persons, toXY, label) {
-    const ctx = canvas.getContext("2d");
-    const w = canvas.width, h = canvas.height;
-    ctx.clearRect(0, 0, w, h);
-    grid(ctx, w, h, toXY);
-    ctx.fillStyle = "#666"; ctx.font = "11px sans-serif"; ctx.fillText(label, 6, 14);
-    persons.forEach((p, i) => {
-      const color = COLORS[i % COLORS.length];
-      ctx.strokeStyle = color; ctx.fillStyle = color; ctx.lineWidth = 2;
-      for (const [a, b] of bones) {
-        const pa = p.joints[a], pb = p.joints[b];
-        if (!pa || !pb) continue;
-        const u = toXY(pa), v = toXY(pb);
-        ctx.beginPath(); ctx.moveTo(u[0], u[1]); ctx.lineTo(v[0], v[1]); ctx.stroke();
-      }
-      const head = p.joints[3] || p.joints[0];
-      if (head) {
-        const q = toXY(head);
-        ctx.fillText(p.id.slice(-4) + "  RULA " + (p.rula.score ?? "–") + "  REBA " + (p.reba.score ?? "–"), q[0] + 6, q[1] - 6);
-      }
-    });
-  }
-
   const top = $("top-view"), oblique = $("skeleton-view");
-  const topXY = (j) => [top.width / 2 + (j[0] / HALF) * (top.width / 2 - 10),
-                        top.height / 2 + (j[2] / HALF) * (top.height / 2 - 10)];
-  const K = oblique.width / 9; // pixels per metre
-  const obliqueXY = (j) => [oblique.width / 2 + K * (j[0] - 0.45 * j[2]),
-                            oblique.height * 0.8 - K * (j[1] - 0.3 * j[2])];
+  const topView = S.topView(top, [0, 0], 3.0); // the 6 x 6 m area around the world origin
+  const obliqueView = S.obliqueView(oblique, [0, 0], 3.0);
+  const labelled = (persons) => persons.map((p) => ({ joints: p.joints,
+    label: p.id.slice(-4) + "  RULA " + (p.rula.score ?? "–") + "  REBA " + (p.reba.score ?? "–") }));
 
   function scores(persons) {
     const table = $("live-scores");
@@ -85,8 +50,9 @@
     $("live-persons").textContent = String(data.persons.length);
     $("live-status").textContent = "Live, frame " + data.frame + ".";
     $("live-alert").hidden = true;
-    draw(top, data.persons, topXY, "top view, 1 m grid");
-    draw(oblique, data.persons, obliqueXY, "oblique view");
+    const persons = labelled(data.persons);
+    S.draw(top, topView, persons, bones, "top view, 1 m grid");
+    S.draw(oblique, obliqueView, persons, bones, "oblique view");
     scores(data.persons);
     showRecording(data.recording);
   };
