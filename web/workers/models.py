@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
+from typing import Any
 
 import sqlalchemy as sa
 from sqlmodel import Field, SQLModel
@@ -23,6 +24,11 @@ class Worker(SQLModel, table=True):
     #: Segment lengths in metres, measured from tracking on request (``None`` until then).
     segment_lengths_m: dict[str, float] | None = json_column(nullable=True)
     segments_measured_at: datetime | None = optional_time()
+    #: The session the segment lengths were measured from (provenance ``measured``).
+    segments_session_id: int | None = Field(default=None, nullable=True)
+    #: Per bone ``{"length_m", "frames", "spread_m"}`` and how it was measured
+    #: (``web.workers.segments.measure``).
+    segment_stats: dict[str, Any] | None = json_column(nullable=True)
     version: int = version_column()
     created_at: datetime = created_at()
     updated_at: datetime = updated_at()

@@ -6,14 +6,15 @@ from typing import Any
 
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, Response
+from sqlmodel import Session
 
-from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep
+from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep, SettingsDep
 from web.forms import form_fields, parse, version_field
 from web.pages import redirect, render, submit
-from web.workers import service
+from web.workers import segments, service
 from web.workers.models import Worker
 from web.workers.router import WorkerDep
-from web.workers.schemas import WorkerIn, WorkerUpdate
+from web.workers.schemas import SegmentMeasure, WorkerIn, WorkerUpdate
 
 pages = APIRouter(tags=["pages"], dependencies=LOGGED_IN, include_in_schema=False)
 
@@ -43,9 +44,40 @@ async def worker_create(request: Request, session: SessionDep, user: CurrentUser
     return submit(request, "workers/form.html", _form(None, values), action)
 
 
+def _detail(session: Session, worker: Worker) -> dict[str, Any]:
+    return {
+        "worker": worker,
+        "sessions": segments.sessions_of(session, worker.id),  # type: ignore[arg-type]
+        "values": {},
+        "errors": {},
+    }
+
+
 @pages.get("/workers/{worker_id}", response_class=HTMLResponse)
-def worker_detail(request: Request, worker: WorkerDep) -> Response:
-    return render(request, "workers/detail.html", {"worker": worker})
+def worker_detail(request: Request, worker: WorkerDep, session: SessionDep) -> Response:
+    return render(request, "workers/detail.html", _detail(session, worker))
+
+
+@pages.post("/workers/{worker_id}/segments", response_class=HTMLResponse)
+async def worker_measure(
+    request: Request,
+    worker: WorkerDep,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: CurrentUser,
+) -> Response:
+    values = form_fields(await request.form())
+
+    def action() -> str:
+        data = parse(SegmentMeasure, values)
+        segments.measure(
+            session, settings, worker, session_id=data.session_id, version=data.version, user=user
+        )
+        return f"/workers/{worker.id}"
+
+    return submit(
+        request, "workers/detail.html", _detail(session, worker) | {"values": values}, action
+    )
 
 
 @pages.get("/workers/{worker_id}/edit", response_class=HTMLResponse)

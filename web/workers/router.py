@@ -6,11 +6,11 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends, Query, Response
 
-from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep
+from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep, SettingsDep
 from web.schemas import Page
-from web.workers import service
+from web.workers import segments, service
 from web.workers.models import Worker
-from web.workers.schemas import WorkerIn, WorkerPublic, WorkerUpdate
+from web.workers.schemas import SegmentMeasure, WorkerIn, WorkerPublic, WorkerUpdate
 
 router = APIRouter(prefix="/api/workers", tags=["workers"], dependencies=LOGGED_IN)
 
@@ -54,3 +54,19 @@ def delete_worker(
 ) -> Response:
     service.delete_worker(session, worker, version, user=user)
     return Response(status_code=204)
+
+
+@router.post("/{worker_id}/segments", response_model=WorkerPublic)
+def measure_segments(
+    worker: WorkerDep,
+    data: SegmentMeasure,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: CurrentUser,
+) -> Worker:
+    """Measure the segment lengths from the worker's session ``session_id`` (median per bone
+    over the frames where both joints are Tracked, with frames used and spread), stored with
+    provenance ``measured`` (422: not this worker's session; 409: an older ``version``)."""
+    return segments.measure(
+        session, settings, worker, session_id=data.session_id, version=data.version, user=user
+    )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import Field
 
@@ -35,5 +35,15 @@ class WorkerPublic(WorkerIn, Output):
     #: Measured from tracking on request; ``None`` until then.
     segment_lengths_m: dict[str, float] | None
     segments_measured_at: datetime | None
+    #: The session they were measured from, and per bone ``{"length_m", "frames",
+    #: "spread_m"}`` with ``provenance`` (``measured``), ``method`` and ``skeleton``.
+    segments_session_id: int | None
+    segment_stats: dict[str, Any] | None
     created_at: datetime
     updated_at: datetime
+
+
+class SegmentMeasure(Input, Versioned):
+    """Measure the segment lengths from one of the worker's sessions."""
+
+    session_id: int = Field(ge=1, description="a session of this worker")
