@@ -2,8 +2,9 @@
 
 Logs in, creates a station and a worker through the forms, imports a simulated session (two
 Kinects, a worker reaching overhead and screwing), which the app fuses and analyses, checks the
-session page's plots and key frames, opens the filled sheet, downloads its PDF and checks the
-PDF's text (pdftotext: station, worker, the RULA value) and renders page 1 (pdftoppm).
+session page's plots and key frames, plays the session back (the frame and the plots' cursor
+move; a critical posture jumps to its key frame), opens the filled sheet, downloads its PDF and
+checks the PDF's text (pdftotext: station, worker, the RULA value) and renders page 1 (pdftoppm).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
@@ -61,6 +63,42 @@ def server(app: FastAPI) -> Iterator[str]:
     yield url
     instance.should_exit = True
     thread.join(timeout=10)
+
+
+def wait_for(page: Any, condition: Any, what: str, seconds: float = 15) -> None:
+    """Poll ``condition()`` (wait_for_function needs eval, which the CSP forbids)."""
+    until = time.monotonic() + seconds
+    while not condition():
+        assert time.monotonic() < until, what
+        page.wait_for_timeout(100)
+
+
+def check_playback(page: Any) -> None:
+    """The player loads the skeleton, plays (the frame and the plots' cursor move), and a
+    click on a critical posture jumps to its key frame."""
+    player = page.locator("#playback")
+    wait_for(page, lambda: player.get_attribute("data-state") == "paused", "skeleton loads")
+    assert player.get_attribute("data-frame") == "0"
+    cursor = page.locator("svg[data-time-axis='analysis'] line.cursor").first
+    x_start = float(cursor.get_attribute("x1"))
+    page.click("#pb-play")
+    wait_for(page, lambda: int(player.get_attribute("data-frame")) > 5, "the frame advances")
+    page.click("#pb-play")  # pause
+    assert player.get_attribute("data-state") == "paused"
+    assert float(cursor.get_attribute("x1")) > x_start  # the cursor followed
+    frame = player.get_attribute("data-frame")
+    page.wait_for_timeout(300)
+    assert player.get_attribute("data-frame") == frame  # paused stays
+    rows = page.locator("table.critical tr[data-t]")
+    if rows.count():
+        row = rows.last
+        row.click()
+        assert (
+            abs(float(player.get_attribute("data-time")) - float(row.get_attribute("data-t")))
+            < 0.05
+        )
+    page.fill("#pb-scrub", "0")  # the scrubber seeks
+    assert player.get_attribute("data-frame") == "0"
 
 
 def test_workshop_flow(app: FastAPI, server: str, sim_recording_file: Path, tmp_path: Path) -> None:
@@ -111,6 +149,7 @@ def test_workshop_flow(app: FastAPI, server: str, sim_recording_file: Path, tmp_
             assert page.locator("svg[aria-label^='Joint angles']").count() == 1
             assert page.locator("svg[aria-label^='Scores per frame']").count() == 1
             assert page.locator("svg.skeleton").count() >= 2  # key frames: critical + reach
+            check_playback(page)
 
             page.click("text=New assessment sheet")
             page.wait_for_url(re.compile(r"/assessments/\d+$"))
