@@ -9,6 +9,7 @@ import json
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from fastapi.testclient import TestClient
@@ -72,10 +73,10 @@ def client_for(tmp_path: Path) -> Iterator[Callable[[str], TestClient]]:
         link.close()
 
 
-def events(c: TestClient, n: int) -> list[tuple[str, dict]]:  # type: ignore[type-arg]
+def events(c: TestClient, n: int, params: dict[str, Any] | None = None) -> list[tuple[str, dict]]:  # type: ignore[type-arg]
     """The first ``n`` frame events of the stream (``(kind, data)``, problems included)."""
     out = []
-    with c.stream("GET", "/api/live/stream", params={"limit": n}) as r:
+    with c.stream("GET", "/api/live/stream", params={"limit": n, **(params or {})}) as r:
         assert r.status_code == 200 and r.headers["content-type"].startswith("text/event-stream")
         kind = "message"
         for line in r.iter_lines():

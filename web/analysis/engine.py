@@ -34,7 +34,7 @@ from tracking.conventions import NS_PER_S
 from tracking.errors import ValidationError
 from tracking.fusion.offline import fuse_recording
 from tracking.recording import Recording
-from web.stations.models import Station
+from web.stations.models import Station, Task
 from web.workers.models import Worker
 
 #: Most points per timeline series kept for the plots.
@@ -149,6 +149,19 @@ def _floor(planes: npt.NDArray[Any]) -> tuple[tuple[float, float, float], float]
     return (float(a / n), float(b / n), float(c / n)), float(d / n)
 
 
+def held_load_task(tasks: Sequence[Task]) -> Task | None:
+    """The task whose load applies where no task is marked: the heaviest load handled while
+    working (at most :data:`LIFT_MIN_KG`; heavier loads are lifts), or ``None``."""
+    handled = [t for t in tasks if 0 < t.load_kg <= LIFT_MIN_KG]
+    return max(handled, key=lambda t: t.load_kg, default=None)
+
+
+def task_input(task: Task) -> TaskInput:
+    """The engine's data for frames of ``task``: its entered load (RULA force/load, REBA
+    load, OWAS load); every other task field is the engine's default."""
+    return TaskInput(name=task.name, load_kg=task.load_kg, entered_fields=frozenset({"load_kg"}))
+
+
 def station_input(
     station: Station, worker: Worker, marks: Sequence[TaskMark] = ()
 ) -> tuple[StationInput, list[str]]:
@@ -166,11 +179,9 @@ def station_input(
         )
         for m in marks
     )
-    handled = [t for t in tasks if 0 < t.load_kg <= LIFT_MIN_KG]
-    heaviest = max(handled, key=lambda t: t.load_kg, default=None)
-    defaults = TaskInput()
+    defaults, heaviest = TaskInput(), held_load_task(tasks)
     if not windows and heaviest is not None:
-        defaults = TaskInput(load_kg=heaviest.load_kg, entered_fields=frozenset({"load_kg"}))
+        defaults = task_input(heaviest)
         notes.append(
             f"no task marks: the load held while working ({heaviest.name}, "
             f"{heaviest.load_kg:g} kg) applies to the whole recording; heavier loads are lifts"

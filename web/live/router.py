@@ -12,11 +12,13 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import StreamingResponse
 from pydantic import Field
+from sqlmodel import Session
 from starlette.concurrency import run_in_threadpool
 
 from tracking.body import SensorFrame
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
-from web.errors import AppError, Conflict
+from web.errors import AppError, Conflict, Invalid
+from web.live.inputs import LiveStation
 from web.live.recorder import LiveRecorder, LiveRecording
 from web.live.scores import LiveScorer
 from web.rig.link import FusionLink, FusionRefused
@@ -25,6 +27,7 @@ from web.schemas import Input, Name
 from web.sessions import service as sessions
 from web.sessions.models import RecordingSession
 from web.sessions.schemas import SessionPublic
+from web.stations.models import Station
 
 router = APIRouter(prefix="/api/live", tags=["live"], dependencies=LOGGED_IN)
 
@@ -45,24 +48,34 @@ def _event(data: dict[str, Any], kind: str | None = None) -> str:
 
 
 def _frame_event(
-    frame: SensorFrame, scorer: LiveScorer, seq: int, live: LiveRecorder
+    frame: SensorFrame,
+    scorer: LiveScorer,
+    seq: int,
+    live: LiveRecorder,
+    station: LiveStation | None = None,
 ) -> dict[str, Any]:
     rec = live.current
+    inputs = (station or LiveStation(None, None)).current(rec)
     return {
         "seq": seq,
         "frame": frame.frame_number,
         "timestamp_ns": frame.timestamp_ns,
-        "persons": scorer.persons(frame),
+        "persons": scorer.persons(frame, inputs.station),
+        "inputs": inputs.view,
         "recording": rec.view() if rec is not None else {"state": "idle"},
     }
 
 
 async def live_events(
-    link: FusionLink, live: LiveRecorder, request: Request | None, limit: int | None
+    link: FusionLink,
+    live: LiveRecorder,
+    request: Request | None,
+    limit: int | None,
+    station: LiveStation | None = None,
 ) -> AsyncIterator[str]:
     """One ``data:`` event per fused frame (at most :data:`MAX_RATE_HZ` a second); a
     ``problem`` event while the fusion service cannot be read (it is tried again every
-    second)."""
+    second). Scores use ``station``'s task data (the defaults without one)."""
     scorer = LiveScorer()
     after, seq, sent, last = -1, 0, 0, 0.0
     yield ": ergotrack live\n\n"
@@ -86,7 +99,7 @@ async def live_events(
         after = frame.frame_number
         seq += 1
         sent += 1
-        data = await run_in_threadpool(_frame_event, frame, scorer, seq, live)
+        data = await run_in_threadpool(_frame_event, frame, scorer, seq, live, station)
         yield _event(data)
 
 
@@ -95,12 +108,25 @@ async def stream(
     request: Request,
     link: LinkDep,
     limit: Annotated[int | None, Query(ge=1, le=100_000, description="stop after N events")] = None,
+    station_id: Annotated[
+        int | None, Query(ge=1, description="score with this station's task data")
+    ] = None,
 ) -> StreamingResponse:
     """``text/event-stream``: per fused frame ``{"seq", "frame", "timestamp_ns", "persons":
-    [{"id", "joints", "rula": {"score", "level"}, "reba": {...}}], "recording"}``."""
+    [{"id", "joints", "rula": {"score", "level"}, "reba": {...}}], "inputs", "recording"}``.
+
+    Scores use the task data of the running recording's station, else of ``station_id``
+    (422 if there is no such station), else the engine's defaults; ``inputs`` says which
+    station, task and load, each value ``entered`` or ``default`` (``web.live.inputs``)."""
     live = recorder(request)
+    engine = request.app.state.engine
+    if station_id is not None:
+        with Session(engine) as session:
+            if session.get(Station, station_id) is None:
+                msg = f"no station with id {station_id}"
+                raise Invalid(msg, errors=[{"loc": "station_id", "msg": msg}])
     return StreamingResponse(
-        live_events(link, live, request, limit),
+        live_events(link, live, request, limit, LiveStation(engine, station_id)),
         media_type="text/event-stream",
         headers={"Cache-Control": "no-store", "X-Accel-Buffering": "no"},
     )

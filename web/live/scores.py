@@ -4,6 +4,7 @@ Each person (fusion tracking id) keeps a short sliding window of its last frames
 scored with the engine's per-frame scoring (``ergonomics.scoring.score_frames`` on the angles
 of ``ergonomics.angles.body``), the same code ``analyze_series`` runs, without the interval
 search, EAWS, NIOSH and reach that a live number does not need. The last frame's score is sent.
+The task data (loads) come from the station, as in the sheets (``web.live.inputs``).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ergonomics.angles.body import WORLD_UP, angles_from_positions, masked_positions
+from ergonomics.inputs import StationInput
 from ergonomics.scoring import score_frames
 from tracking.body import Body, JointSeries, SensorFrame, TrackingState
 from tracking.body.joints import N_JOINTS
@@ -43,8 +45,11 @@ class LiveScorer:
         self._seen: dict[int, tuple[int, deque[tuple[int, Body]]]] = {}
         self._count = 0
 
-    def persons(self, frame: SensorFrame) -> list[dict[str, Any]]:
-        """``[{"id", "joints": 25 x [x, y, z] or null, "rula": {"score", "level"}, "reba"}]``."""
+    def persons(
+        self, frame: SensorFrame, station: StationInput | None = None
+    ) -> list[dict[str, Any]]:
+        """``[{"id", "joints": 25 x [x, y, z] or null, "rula": {"score", "level"}, "reba"}]``,
+        scored with ``station``'s task data (``web.live.inputs``; ``None``: the defaults)."""
         self._count += 1
         out = []
         for body in frame.bodies:
@@ -53,13 +58,17 @@ class LiveScorer:
                 window.clear()  # the clock went back (a restarted service)
             window.append((frame.timestamp_ns, body))
             self._seen[body.tracking_id] = (self._count, window)
-            out.append({"id": str(body.tracking_id), "joints": _joints(body)} | score(window))
+            scores = score(window, station)
+            out.append({"id": str(body.tracking_id), "joints": _joints(body)} | scores)
         self._seen = {k: v for k, v in self._seen.items() if self._count - v[0] <= FORGET_AFTER}
         return out
 
 
-def score(window: deque[tuple[int, Body]] | list[tuple[int, Body]]) -> dict[str, Any]:
-    """RULA and REBA of the last frame of ``window`` (world frame, y up)."""
+def score(
+    window: deque[tuple[int, Body]] | list[tuple[int, Body]], station: StationInput | None = None
+) -> dict[str, Any]:
+    """RULA and REBA of the last frame of ``window`` (world frame, y up) with ``station``'s
+    entered task data (``None``: the engine's defaults)."""
     series = JointSeries(
         timestamp_ns=np.array([t for t, _ in window], dtype=np.int64),
         positions=np.stack([np.asarray(b.positions, dtype=float) for _, b in window]),
@@ -67,7 +76,7 @@ def score(window: deque[tuple[int, Body]] | list[tuple[int, Body]]) -> dict[str,
         orientations=np.full((len(window), N_JOINTS, 4), np.nan),
     )
     angles = angles_from_positions(masked_positions(series), series, up=WORLD_UP)
-    frames = score_frames(angles, None, list(METHODS))
+    frames = score_frames(angles, station, list(METHODS))
     return {
         m: {
             "score": _number(frames.methods[m].score[-1]),

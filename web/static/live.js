@@ -1,7 +1,9 @@
 // The live view: fused skeletons from /api/live/stream (server-sent events) drawn from above
 // (x/z, the 6 x 6 m area around the world origin) and in a fixed oblique projection, with each
 // person's live RULA and REBA (drawing: /static/skeleton.js); start/stop of a recording and
-// task marks over /api/live/recording. Ours, no library.
+// task marks over /api/live/recording. The scores use the task data of the station chosen in
+// #rec-station (the stream's ?station_id=; the recording's station while one runs), listed with
+// their provenance in #live-inputs. Ours, no library.
 "use strict";
 (function () {
   const root = document.getElementById("live");
@@ -42,8 +44,31 @@
       text("li", m.name + ": " + m.start_s.toFixed(1) + "–" + m.end_s.toFixed(1) + " s")));
   }
 
-  const source = new EventSource("/api/live/stream");
-  source.onmessage = (e) => {
+  // Which task data the scores use: the recording's station, else the one selected.
+  function showInputs(inp) {
+    const row = (what, v) => { const tr = document.createElement("tr");
+      tr.dataset.provenance = v.provenance;
+      tr.append(text("th", what), text("td", String(v.value)), text("td", v.provenance), text("td", v.note));
+      return tr; };
+    const where = inp.station ? "Station " + inp.station.name + (inp.source === "recording" ?
+      " (the recording's)" : " (selected)") + (inp.task ? ", task " + inp.task : "") : "No station";
+    $("live-inputs-station").textContent = where + ". Not in the station's data, so defaults: " + inp.defaults + ".";
+    const table = $("live-inputs");
+    table.replaceChildren(table.rows[0], row("Load (kg)", inp.load_kg), row("Force (N)", inp.force_n));
+  }
+
+  let source = null;
+  function connect() {
+    if (source) source.close();
+    const station = $("rec-station").value;
+    source = new EventSource("/api/live/stream" + (station ? "?station_id=" + encodeURIComponent(station) : ""));
+    source.onmessage = onFrame;
+    source.addEventListener("problem", onProblem);
+    source.onerror = () => { $("live-status").textContent = "Connection lost, retrying…"; };
+  }
+  $("rec-station").addEventListener("change", connect);
+
+  function onFrame(e) {
     const data = JSON.parse(e.data);
     count += 1;
     $("live-count").textContent = String(count);
@@ -54,14 +79,15 @@
     S.draw(top, topView, persons, bones, "top view, 1 m grid");
     S.draw(oblique, obliqueView, persons, bones, "oblique view");
     scores(data.persons);
+    if (data.inputs) showInputs(data.inputs);
     showRecording(data.recording);
-  };
-  source.addEventListener("problem", (e) => {
+  }
+  function onProblem(e) {
     const alert = $("live-alert");
     alert.textContent = JSON.parse(e.data).problem; alert.hidden = false;
     $("live-status").textContent = "Fusion service not available.";
-  });
-  source.onerror = () => { $("live-status").textContent = "Connection lost, retrying…"; };
+  }
+  connect();
 
   async function call(path, body) {
     const r = await fetch(path, { method: "POST", headers: { "content-type": "application/json", "x-csrf-token": csrf },
