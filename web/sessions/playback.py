@@ -43,13 +43,13 @@ CACHE_SIZE = 4
 class Playback:
     """The session's skeleton ready to play back.
 
-    ``positions``: ``(T, 25, 3)`` metres, ``y`` up, floor at 0 (world frame when fused);
+    ``positions``: ``(T, 25, 3)`` float32 metres, ``y`` up, floor at 0 (world when fused);
     ``t_s``: ``(T,)`` seconds from the first frame; ``recording_offset_s``: when that first
     frame is, in seconds from the recording's start (the tracking plot's time axis).
     """
 
     skeleton: Skeleton
-    positions: npt.NDArray[np.float64]
+    positions: npt.NDArray[np.float32]
     t_s: npt.NDArray[np.float64]
     frame: str
     recording_offset_s: float
@@ -77,7 +77,8 @@ def playback_of(session: Session, settings: Settings, row: RecordingSession) -> 
     world = tuple(skeleton.up) == WORLD_UP and skeleton.floor_offset_m == 0.0
     cam_to_level = np.eye(4) if world else cam_to_floor(skeleton.up, skeleton.floor_offset_m)
     pos = np.asarray(series.positions, dtype=np.float64)
-    positions = pos @ cam_to_level[:3, :3].T + cam_to_level[:3, 3]
+    # float32 as stored (sub-micrometre at 5 m): a long session is held in memory
+    positions = (pos @ cam_to_level[:3, :3].T + cam_to_level[:3, 3]).astype(np.float32)
     start = min(int(s.timestamp_ns.min()) for s in recording.streams.values() if s.n_frames)
     t0 = int(series.timestamp_ns[0])
     playback = Playback(
@@ -121,7 +122,7 @@ def frames(
     states = np.asarray(series.states)[index]
     pos = playback.positions[index]
     missing = (states == TrackingState.NotTracked) | ~np.isfinite(pos).all(axis=-1)
-    joints: list[list[Any]] = np.round(pos, 4).tolist()
+    joints: list[list[Any]] = np.round(pos.astype(np.float64), 4).tolist()
     for f, j in zip(*np.nonzero(missing), strict=True):
         joints[f][j] = None
     return {
