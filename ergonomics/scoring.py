@@ -4,10 +4,21 @@ Expert inputs become per-frame arrays first (:func:`frame_inputs`: each frame ta
 of the task window it lies in, else the station defaults); then each method scores both sides
 and keeps the worse side per frame.
 
+The angles are first replaced by their running median over
+:attr:`~ergonomics.angles.thresholds.Thresholds.posture_window_s` (1 s,
+:mod:`ergonomics.angles.smoothing`): the methods score held postures, and every source goes
+through the same filter here.
+
 Items Kinect v2 cannot measure reliably fall back to entered values, and say so in the
-provenance: the neck twist needs joint orientations (entered default "not twisted" where they
-are missing), wrist twist and deviation are always entered. Core items (trunk, neck flexion,
-upper arm, elbow, legs) propagate ``NaN``.
+provenance (as the methods note advises: "gate each scored item on joint tracking confidence,
+and fall back to expert input when tracking is lost"): the neck twist needs joint orientations
+(entered default "not twisted" where they are missing); wrist twist and deviation are always
+entered; the wrist bend is measured only where the hand joints are all Tracked, else entered
+(default neutral, :data:`WRIST_DEFAULT_DEG`); the legs, where the knees or ankles that decide
+them are not tracked (occluded by the car body, say), take the entered default of standing on
+both straight legs (:data:`LEGS_DEFAULT_UNBALANCED`, :data:`OWAS_LEGS_DEFAULT`). The parts
+``wrist_entered`` and ``legs_entered`` say per frame where a default was used. Core items
+(trunk, neck flexion, upper arm, elbow) propagate ``NaN``.
 """
 
 from __future__ import annotations
@@ -29,6 +40,7 @@ from ergonomics._arrays import (
 )
 from ergonomics.angles.body import BodyAngles
 from ergonomics.angles.flags import PostureFlags, posture_flags
+from ergonomics.angles.smoothing import smooth_angles
 from ergonomics.angles.thresholds import Thresholds
 from ergonomics.inputs import StationInput, TaskInput
 from ergonomics.methods import eaws, en1005_4, iso11226, owas, reba, rula
@@ -39,6 +51,16 @@ from tracking.errors import ValidationError
 #: Methods scored per frame (NIOSH screens lifts, see :mod:`ergonomics.screening`).
 FRAME_METHODS: Final = ("rula", "reba", "owas", "eaws", "iso11226", "en1005_4")
 ALL_METHODS: Final = (*FRAME_METHODS, "niosh")
+#: Wrist bend (deg) scored where it is neither entered nor measurable: neutral (RULA wrist 1,
+#: REBA wrist 1), the entered default of :class:`ergonomics.inputs.TaskInput`.
+WRIST_DEFAULT_DEG: Final = 0.0
+#: Legs scored where the joints that decide them (knees, ankles) are not tracked, for example
+#: behind the car body: standing on both legs, balanced (RULA legs 1, REBA unilateral 0), knees
+#: straight (REBA knee 0°), OWAS legs 2 "standing on both straight legs" (7 where the pelvis
+#: speed says walking). The methods note's rule: fall back to expert input when tracking is lost.
+LEGS_DEFAULT_UNBALANCED: Final = 0.0
+LEGS_DEFAULT_KNEE_DEG: Final = 0.0
+OWAS_LEGS_DEFAULT: Final = 2.0
 
 
 def check_methods(methods: Sequence[str] | None) -> tuple[str, ...]:
@@ -167,12 +189,22 @@ def _upper_arm(a: BodyAngles, f: PostureFlags, inp: FrameInputs, s: int) -> Floa
 
 
 def _wrist_bend(a: BodyAngles, inp: FrameInputs, s: int) -> FloatArray:
-    """Wrist bend of side ``s`` (deg): the entered value where given, else the measured one."""
-    return np.where(np.isnan(inp.wrist_bend_deg), a.wrist_bend_deg[:, s], inp.wrist_bend_deg)
+    """Wrist bend of side ``s`` (deg): the entered value where given, else the measured one,
+    else (hand joints not all Tracked, :func:`ergonomics.angles.wrist.wrist_bend`) the entered
+    default :data:`WRIST_DEFAULT_DEG`."""
+    measured = _measured_or_entered(a.wrist_bend_deg[:, s], WRIST_DEFAULT_DEG)
+    return np.where(np.isnan(inp.wrist_bend_deg), measured, inp.wrist_bend_deg)
 
 
 def _measured_or_entered(measured: FloatArray, fallback: float = 0.0) -> FloatArray:
     return np.where(np.isnan(measured), fallback, measured)
+
+
+def _wrist_entered(a: BodyAngles, inp: FrameInputs, side: np.ndarray) -> FloatArray:
+    """``(T,)`` 1.0 where the scored side's wrist bend is entered (given, or the default
+    because the hand joints were not all Tracked), 0.0 where it is measured."""
+    missing = np.take_along_axis(np.isnan(a.wrist_bend_deg), side[:, None], axis=1)[:, 0]
+    return np.asarray((missing | ~np.isnan(inp.wrist_bend_deg)).astype(np.float64))
 
 
 def _muscle_use(
@@ -197,7 +229,13 @@ def score_rula(a: BodyAngles, f: PostureFlags, inp: FrameInputs, static_s: float
     trunk = rula.trunk_score(
         a.trunk_flexion_deg, twisted=f.trunk_twisted, side_bent=f.trunk_side_bent
     )
-    legs = np.where(inp.seated == 1.0, 1.0, rula.legs_score(either(f.unilateral, f.kneeling)))
+    unbalanced = either(f.unilateral, f.kneeling)
+    legs_entered = np.isnan(unbalanced) & (inp.seated != 1.0)
+    legs = np.where(
+        inp.seated == 1.0,
+        1.0,
+        rula.legs_score(_measured_or_entered(unbalanced, LEGS_DEFAULT_UNBALANCED)),
+    )
     force = _force_load(inp)
     sides = []
     for s in (0, 1):
@@ -224,14 +262,23 @@ def score_rula(a: BodyAngles, f: PostureFlags, inp: FrameInputs, static_s: float
             )
         )
     grand, parts = _worse_side_parts(sides, "grand")
+    parts["wrist_entered"] = _wrist_entered(a, inp, parts["side"].astype(np.int64))
+    parts["legs_entered"] = legs_entered.astype(np.float64)
     prov = {
         "upper_arm": "measured angles + derived raised/abducted flags + entered support",
         "lower_arm": "measured elbow angle + derived midline/side flag",
-        "wrist": "measured wrist bend (low confidence) unless entered + entered deviation",
+        "wrist": (
+            "measured wrist bend (low confidence) where Elbow, Wrist, Hand and HandTip are "
+            "Tracked, else entered (default neutral, per frame in wrist_entered) "
+            "+ entered deviation"
+        ),
         "wrist_twist": "entered (Kinect v2 cannot see wrist twist)",
         "neck": "measured flexion/side bend; twist measured from orientations, else entered 0",
         "trunk": "measured",
-        "legs": "derived from ankle heights and knees; entered seated",
+        "legs": (
+            "derived from ankle heights and knees; entered seated; entered default "
+            "(balanced) where they are not tracked (per frame in legs_entered)"
+        ),
         "muscle_use": "derived (held > static threshold or >= 4/min) unless entered",
         "force_load": "entered load and pattern",
     }
@@ -257,7 +304,12 @@ def score_reba(a: BodyAngles, f: PostureFlags, inp: FrameInputs, static_s: float
     knee = np.fmax(a.knee_flexion_deg[:, 0], a.knee_flexion_deg[:, 1])
     knee = np.where(np.isnan(a.knee_flexion_deg).any(axis=1), np.nan, knee)
     unstable = np.where(f.walking == 1.0, 0.0, either(f.unilateral, f.kneeling))
-    legs = reba.legs_score(knee, unilateral_or_unstable=unstable, seated=inp.seated)
+    legs_entered = (np.isnan(knee) | np.isnan(unstable)) & (inp.seated != 1.0)
+    legs = reba.legs_score(
+        np.where(legs_entered, LEGS_DEFAULT_KNEE_DEG, knee),
+        unilateral_or_unstable=np.where(legs_entered, LEGS_DEFAULT_UNBALANCED, unstable),
+        seated=inp.seated,
+    )
     load = reba.load_score(inp.load_kg) + inp.shock
     sides = []
     for s in (0, 1):
@@ -285,14 +337,22 @@ def score_reba(a: BodyAngles, f: PostureFlags, inp: FrameInputs, static_s: float
             )
         )
     score, parts = _worse_side_parts(sides, "score")
+    parts["wrist_entered"] = _wrist_entered(a, inp, parts["side"].astype(np.int64))
+    parts["legs_entered"] = legs_entered.astype(np.float64)
     level_names = {k: f"{reba.RISK[k + 1]}" for k in range(5)}
     prov = {
         "trunk": "measured",
         "neck": "measured; twist from orientations, else entered 0",
-        "legs": "measured knees + derived support",
+        "legs": (
+            "measured knees + derived support; entered default (both legs, knees straight) "
+            "where they are not tracked (per frame in legs_entered)"
+        ),
         "upper_arm": "measured + derived flags",
         "lower_arm": "measured",
-        "wrist": "measured (low confidence) unless entered + entered twist/deviation",
+        "wrist": (
+            "measured (low confidence) where the hand joints are Tracked, else entered "
+            "(default neutral, per frame in wrist_entered) + entered twist/deviation"
+        ),
         "load": "entered",
         "coupling": "entered",
         "activity": "derived (static > 1 min, > 4/min) + entered rapid changes",
@@ -325,13 +385,26 @@ def score_owas(a: BodyAngles, f: PostureFlags, inp: FrameInputs, th: Thresholds)
         support_knee_bent=f.support_knee_bent,
         both_knees_bent=both_bent,
     )
+    # Legs not tracked: walking where the pelvis speed says so, else the entered default.
+    legs_entered = np.isnan(legs)
+    legs = np.where(legs_entered, np.where(f.walking == 1.0, 7.0, OWAS_LEGS_DEFAULT), legs)
     load = owas.load_code(inp.load_kg)
     ac = owas.action_category(back, arms, legs, load)
-    parts = {"back": back, "arms": arms, "legs": legs, "load": load}
+    parts = {
+        "back": back,
+        "arms": arms,
+        "legs": legs,
+        "load": load,
+        "legs_entered": legs_entered.astype(np.float64),
+    }
     prov = {
         "back": "derived from measured trunk angles",
         "arms": "derived from wrist heights",
-        "legs": "derived from knees, ankles, speed; entered seated",
+        "legs": (
+            "derived from knees, ankles, speed; entered seated; entered default (standing on "
+            "both straight legs, walking by the pelvis speed) where the legs are not tracked "
+            "(per frame in legs_entered)"
+        ),
         "load": "entered",
     }
     return MethodFrames(
@@ -373,6 +446,7 @@ def score_frames(
     station = station or StationInput()
     th = thresholds or Thresholds()
     names = check_methods(methods) if methods is None or list(methods) else ()
+    a = smooth_angles(a, th.posture_window_s)
     f = posture_flags(a, th)
     inp = frame_inputs(station, a.t_s)
     out: dict[str, MethodFrames] = {}

@@ -235,7 +235,7 @@ def angles_from_positions(
         upper_arm_elevation_deg=ua_elev,
         shoulder_raise_deg=sh_raise,
         elbow_flexion_deg=elbow,
-        wrist_bend_deg=wrist_bend(pos),
+        wrist_bend_deg=wrist_bend(pos, states),
         wrist_lateral_m=wrist_lat,
         shoulder_half_width_m=half_width,
         wrist_above_shoulder_m=wrists - shoulders,

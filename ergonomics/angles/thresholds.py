@@ -43,6 +43,10 @@ class Thresholds:
         30°: OWAS "bent knee" (the REBA knee adjustment starts at 30° too).
     walking_speed_m_s
         0.5 m/s horizontal pelvis speed → walking (REBA legs 1, OWAS legs 7).
+    posture_window_s
+        1 s: every angle is replaced by its centred running median over this window before it
+        is scored (:mod:`ergonomics.angles.smoothing`: the methods score held postures, not
+        single-frame spikes); 0 scores the raw angles.
     """
 
     upright_tol_deg: float = 5.0
@@ -59,3 +63,4 @@ class Thresholds:
     squat_knee_deg: float = 90.0
     knee_bent_deg: float = 30.0
     walking_speed_m_s: float = 0.5
+    posture_window_s: float = 1.0
