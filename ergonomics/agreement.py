@@ -34,8 +34,9 @@ import numpy.typing as npt
 
 from ergonomics._arrays import FloatArray
 from ergonomics.angles.body import compute_angles
+from ergonomics.angles.thresholds import Thresholds
 from ergonomics.inputs import StationInput, TaskInput
-from ergonomics.scoring import score_frames
+from ergonomics.scoring import MethodFrames, score_frames
 from tracking.body import JointSeries, TrackingState
 
 #: The methods whose per-frame action levels are compared.
@@ -140,12 +141,42 @@ def clean_series(
     return JointSeries.from_positions(timestamp_ns, pos, st)
 
 
+#: The sub-scores whose agreement the benchmark reports per method (the body-part items).
+AGREEMENT_PARTS: dict[str, tuple[str, ...]] = {
+    "rula": ("upper_arm", "lower_arm", "wrist", "neck", "trunk", "legs"),
+    "reba": ("upper_arm", "lower_arm", "wrist", "neck", "trunk", "legs"),
+    "owas": ("back", "arms", "legs"),
+}
+
+
+def source_scores(
+    series: JointSeries,
+    station: StationInput | None = None,
+    methods: Sequence[str] = AGREEMENT_METHODS,
+    thresholds: Thresholds | None = None,
+) -> dict[str, MethodFrames]:
+    """Per method the per-frame results of ``series`` (world frame, +y up; NaN where a frame
+    has no skeleton), with the entered ``station`` data (default: the defaults) and the
+    ``thresholds`` (default: :class:`~ergonomics.angles.thresholds.Thresholds`)."""
+    frames = score_frames(compute_angles(series), station, list(methods), thresholds)
+    return {m: frames.methods[m] for m in methods}
+
+
 def source_levels(
     series: JointSeries,
     station: StationInput | None = None,
     methods: Sequence[str] = AGREEMENT_METHODS,
+    thresholds: Thresholds | None = None,
 ) -> dict[str, tuple[FloatArray, FloatArray]]:
-    """Per method ``(level, score)`` per frame of ``series`` (world frame, +y up; NaN where a
-    frame has no skeleton), with the entered ``station`` data (default: the defaults)."""
-    frames = score_frames(compute_angles(series), station, list(methods))
-    return {m: (frames.methods[m].level, frames.methods[m].score) for m in methods}
+    """Per method ``(level, score)`` per frame of ``series`` (:func:`source_scores`)."""
+    return {
+        m: (mf.level, mf.score)
+        for m, mf in source_scores(series, station, methods, thresholds).items()
+    }
+
+
+def part_agreement(truth: FloatArray, source: FloatArray) -> float:
+    """Share of the frames where both have a sub-score on which they agree (NaN if none)."""
+    t, s = np.asarray(truth, dtype=np.float64), np.asarray(source, dtype=np.float64)
+    both = np.isfinite(t) & np.isfinite(s)
+    return float(np.mean(t[both] == s[both])) if both.any() else float("nan")

@@ -21,8 +21,16 @@ the worker in at least a quarter of the observed instants): the SDK skeleton as 
 with its true clock and latency. Frames where it sees nobody count as disagreements in
 ``agreement``/``kappa``; ``coverage`` and ``agreement_covered`` report them separately.
 Ground truth joints are the simulator's anatomical joint centres, scored with the same angle
-definitions; the simulator adds no constant SDK-joint offset (docs/simulator.md, *Left out*),
-so the comparison measures the tracking error, not a joint-definition difference.
+definitions, the same 1 s running median and the same fallbacks to entered defaults
+(:func:`ergonomics.scoring.score_frames`); the simulator adds no constant SDK-joint offset
+(docs/simulator.md, *Left out*), so the comparison measures the tracking error, not a
+joint-definition difference.
+
+Diagnostics in the same run: the variants ``methods_wrist_entered`` (wrist bend entered as
+neutral for every source) and ``methods_raw`` (no running median); ``parts``, the agreement of
+every body-part sub-score; ``present``, the share of the evaluated frames where a source has a
+skeleton at all (the ceiling of ``agreement``); ``error_split``, the truth scored with only the
+slow (> 5 s running median) or only the fast part of the fused skeleton's angle error.
 """
 
 from __future__ import annotations
@@ -42,14 +50,18 @@ from rich.table import Table
 
 from ergonomics._arrays import FloatArray
 from ergonomics.agreement import (
+    AGREEMENT_PARTS,
     WRIST_ENTERED,
     Agreement,
     clean_series,
     compare,
-    source_levels,
+    part_agreement,
+    source_scores,
 )
 from ergonomics.analysis import analyze_series
-from ergonomics.angles.body import compute_angles
+from ergonomics.angles.body import ANGLE_FIELDS, BodyAngles, compute_angles
+from ergonomics.angles.smoothing import running_median, window_frames
+from ergonomics.angles.thresholds import Thresholds
 from ergonomics.inputs import station_from_dict
 from ergonomics.scoring import score_frames
 from ergonomics.synthetic import synthetic_series
@@ -67,6 +79,9 @@ AGREEMENT_SCENARIOS: tuple[tuple[str, float, int], ...] = (
 )
 SOURCES = ("fused", "best_single")
 WRIST_SUFFIX = ":wrist_entered"
+RAW_SUFFIX = ":raw"
+#: The ``raw`` variant: every angle scored as measured, without the 1 s running median.
+RAW_THRESHOLDS = Thresholds(posture_window_s=0.0)
 #: The common acquisition latency given to fusion (ns): the Kinect's nominal 70 ms.
 FUSION_LATENCY_NS = 70_000_000
 #: A single camera's skeleton is interpolated across at most this gap (ns): one dropped frame.
@@ -336,15 +351,54 @@ class AgreementResult:
     scripted activity; ``methods_wrist_entered`` RULA and REBA with the wrist bend entered as
     neutral for every source (:data:`~ergonomics.agreement.WRIST_ENTERED`); ``cameras`` the
     ``best_single`` choices; ``observed`` the share of instants with the worker present that
-    some sensor observes."""
+    some sensor observes; ``methods_raw`` the same as ``methods`` without the running median of
+    the angles (:attr:`~ergonomics.angles.thresholds.Thresholds.posture_window_s` 0);
+    ``parts[method][source][part]`` the agreement of each body-part sub-score on the frames
+    where both have it (:data:`~ergonomics.agreement.AGREEMENT_PARTS`); ``present[source]``
+    the share of the evaluated frames where the source has a skeleton at all, the most any
+    method's ``agreement`` can reach; ``error_split[method][kind]`` the agreement of the truth
+    with only one part of the fused skeleton's angle error added (:func:`error_split`)."""
 
     scenarios: list[str]
     methods: dict[str, dict[str, Agreement]]
     methods_wrist_entered: dict[str, dict[str, Agreement]]
+    methods_raw: dict[str, dict[str, Agreement]]
+    parts: dict[str, dict[str, dict[str, float]]]
+    error_split: dict[str, dict[str, Agreement]]
+    present: dict[str, float]
     by_activity: dict[str, dict[str, dict[str, Agreement]]]
     cameras: list[CameraChoice]
     frames: int
     observed: float
+
+
+#: Window (s) of the running median that splits an angle error into slow and fast parts.
+SLOW_ERROR_S = 5.0
+
+
+def error_split(
+    truth: BodyAngles, source: BodyAngles, slow_s: float = SLOW_ERROR_S
+) -> dict[str, BodyAngles]:
+    """The truth's angles with one part of the source's angle error added.
+
+    The error ``source - truth`` of every angle field is split into its running median over
+    ``slow_s`` (``slow``: offsets that last seconds, which no short smoothing removes) and the
+    rest (``fast``: jitter and spikes); ``truth+slow`` and ``truth+fast`` add one of them to the
+    truth. Frames where the source has no value stay missing, so coverage is the source's.
+    """
+    size = window_frames(truth.t_s, slow_s)
+    slow: dict[str, FloatArray] = {}
+    fast: dict[str, FloatArray] = {}
+    for name in ANGLE_FIELDS:
+        t, s = getattr(truth, name), getattr(source, name)
+        err = s - t
+        drift = np.nan_to_num(running_median(err, size))
+        slow[name] = np.where(np.isnan(s), np.nan, t + drift)
+        fast[name] = np.where(np.isnan(s), np.nan, t + np.nan_to_num(err - drift))
+    return {
+        "truth+slow": dataclasses.replace(truth, **slow),
+        "truth+fast": dataclasses.replace(truth, **fast),
+    }
 
 
 def agreement(
@@ -356,6 +410,8 @@ def agreement(
     sensor sees is out of reach of every method; its share is :attr:`AgreementResult.observed`).
     """
     levels: dict[str, dict[str, list[FloatArray]]] = {}
+    skeleton: dict[str, list[npt.NDArray[np.bool_]]] = {}
+    split: dict[str, dict[str, list[FloatArray]]] = {}
     acts: list[npt.NDArray[np.str_]] = []
     cameras: list[CameraChoice] = []
     present = observed = 0
@@ -373,11 +429,25 @@ def agreement(
                 "best_single": clean_series(sk.timestamp_ns, *sk.single[person]),
             }
             for src, series in sources.items():
-                for variant, station in (("", None), (WRIST_SUFFIX, WRIST_ENTERED)):
-                    for method, (level, score) in source_levels(series, station).items():
+                have = np.isfinite(np.asarray(series.positions)).all(axis=-1).any(axis=-1)
+                skeleton.setdefault(src, []).append(have[keep])
+                for variant, station, th in (
+                    ("", None, None),
+                    (WRIST_SUFFIX, WRIST_ENTERED, None),
+                    (RAW_SUFFIX, None, RAW_THRESHOLDS),
+                ):
+                    for method, mf in source_scores(series, station, thresholds=th).items():
                         slot = levels.setdefault(method + variant, {})
-                        slot.setdefault(f"{src}.level", []).append(level[keep])
-                        slot.setdefault(f"{src}.score", []).append(score[keep])
+                        slot.setdefault(f"{src}.level", []).append(mf.level[keep])
+                        slot.setdefault(f"{src}.score", []).append(mf.score[keep])
+                        if not variant:
+                            for part in AGREEMENT_PARTS[method]:
+                                slot.setdefault(f"{src}.{part}", []).append(mf.parts[part][keep])
+            for kind, angles in error_split(
+                compute_angles(sources["truth"]), compute_angles(sources["fused"])
+            ).items():
+                for method, mf in score_frames(angles, None, list(AGREEMENT_PARTS)).methods.items():
+                    split.setdefault(method, {}).setdefault(kind, []).append(mf.level[keep])
             acts.append(sk.activity[person][keep])
     activity = np.concatenate(acts) if acts else np.zeros(0, dtype=str)
 
@@ -394,16 +464,46 @@ def agreement(
         return out
 
     everything = table(np.ones(activity.shape, dtype=bool))
+    plain = {m: v for m, v in everything.items() if ":" not in m}
+    parts = {
+        method: {
+            src: {
+                part: part_agreement(
+                    np.concatenate(levels[method][f"truth.{part}"]),
+                    np.concatenate(levels[method][f"{src}.{part}"]),
+                )
+                for part in AGREEMENT_PARTS[method]
+            }
+            for src in SOURCES
+        }
+        for method in plain
+    }
     return AgreementResult(
         scenarios=[f"{n} {s:g} s seed {k}" for n, s, k in scenarios],
-        methods={m: v for m, v in everything.items() if not m.endswith(WRIST_SUFFIX)},
+        methods=plain,
         methods_wrist_entered={
             m.removesuffix(WRIST_SUFFIX): v
             for m, v in everything.items()
             if m.endswith(WRIST_SUFFIX) and m != "owas" + WRIST_SUFFIX
         },
+        methods_raw={
+            m.removesuffix(RAW_SUFFIX): v for m, v in everything.items() if m.endswith(RAW_SUFFIX)
+        },
+        parts=parts,
+        error_split={
+            method: {
+                kind: compare(np.concatenate(levels[method]["truth.level"]), np.concatenate(lv))
+                for kind, lv in kinds.items()
+            }
+            for method, kinds in split.items()
+        },
+        present={
+            src: float(np.concatenate(v).mean()) if v else float("nan")
+            for src, v in skeleton.items()
+            if src in SOURCES
+        },
         by_activity={
-            a: {m: v for m, v in table(activity == a).items() if not m.endswith(WRIST_SUFFIX)}
+            a: {m: v for m, v in table(activity == a).items() if ":" not in m}
             for a in sorted(set(activity.tolist()))
         },
         cameras=cameras,
@@ -442,6 +542,30 @@ def report(result: BenchResult, console: Console) -> None:
     )
     console.print(
         agreement_table(agree.methods_wrist_entered, "the same with the wrist bend entered")
+    )
+    console.print(
+        agreement_table(agree.methods_raw, "the same without the 1 s running median (raw)")
+    )
+    parts = Table(title="sub-score agreement (frames where both have it)")
+    parts.add_column("method")
+    parts.add_column("source")
+    names = sorted({p for per in agree.parts.values() for d in per.values() for p in d})
+    for name in names:
+        parts.add_column(name, justify="right")
+    for method, per in agree.parts.items():
+        for src, d in per.items():
+            parts.add_row(method, src, *(f"{d[n]:.3f}" if n in d else "" for n in names))
+    console.print(parts)
+    split = Table(title="truth + one part of the fused angle error (slow: > 5 s median)")
+    for col in ("method", "kind", "agreement", "covered: agr."):
+        split.add_column(col)
+    for method, kinds in agree.error_split.items():
+        for kind, a in kinds.items():
+            split.add_row(method, kind, f"{a.agreement:.3f}", f"{a.agreement_covered:.3f}")
+    console.print(split)
+    console.print(
+        "skeleton present (upper bound of agreement): "
+        + ", ".join(f"{src} {v:.3f}" for src, v in agree.present.items())
     )
     for c in agree.cameras:
         console.print(
