@@ -205,7 +205,7 @@ def analyze_series(
             floor_offset_m=floor_offset_m,
             body_height_m=station.body_height_m,
             posture_at={k: m.score for k, m in fs.methods.items()},
-            angles_at=angles,
+            angles_at=fs.angles,
         )
         if station.targets
         else []
@@ -213,10 +213,11 @@ def analyze_series(
     postures = []
     for p in station.postures:
         window = next((w for w in windows if w.name == p.task), None) if p.task else None
-        k = typical_frame(angles, window.mask(t_s) if window is not None else None)
+        # The scored (running-median) angles, so the description matches the scores.
+        k = typical_frame(fs.angles, window.mask(t_s) if window is not None else None)
         ref = capture_posture(
             p.name,
-            angles,
+            fs.angles,
             k,
             scores={name: m.score for name, m in fs.methods.items()},
             source={"task": p.task or "whole recording"},
