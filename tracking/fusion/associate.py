@@ -8,7 +8,11 @@ Every tick, each sensor's bodies are matched to the persons being tracked:
 2. *Assignment*: the remaining bodies of each sensor are matched to the persons that sensor
    does not yet contribute to, minimising the summed horizontal centre distance
    (``scipy.optimize.linear_sum_assignment``), each pair gated at ``gate_m`` (plus
-   ``reacquire_speed`` times the time the person has gone unseen, up to ``keep_s``).
+   ``reacquire_speed`` times the time the person has gone unseen, up to ``keep_s``). A person
+   that other sensors' sticky bodies place this tick is measured: the distance is to their
+   mean and the gate ``view_gate_m`` (one person's bodies of different sensors lie within
+   0.22 m of each other on the simulator; a second worker passing 0.44 m away is someone
+   else).
 3. *New persons*: bodies left over are clustered across sensors (one body per sensor per
    cluster, within ``gate_m``); a cluster within reach of where a person was lost less than
    ``reacquire_s`` ago (``reacquire_m`` plus ``reacquire_speed`` times the time lost: the
@@ -25,19 +29,23 @@ Then the least-squares scale ``s = sum(l_m l_r) / sum(l_r^2)`` over the bones bo
 (long bones count most; a bone's noise is a few cm whatever its length) gives the cost of
 each lost person
 
-    ``c = (d / reach)^2 + ((s - 1) / appearance_sigma)^2``
+    ``c = 2 ln(reach / reacquire_m) + (d / reach)^2 + ((s - 1) / appearance_sigma)^2``
 
-(``d`` the horizontal distance between where it was lost and where the body re-appeared;
-``z^2 = 1``, a true match's expectation, when ``s`` is unknown). The lost person of least
+(``d`` the horizontal distance between where it was lost and where the body re-appeared,
+``reach`` how far it may have walked since: the log term is the area it may be in, so one
+lost long ago counts less than one just lost; ``z^2 = 1``, a true match's expectation, when
+``s`` is unknown). The lost person of least
 cost takes its id back; one whose scale is off by more than ``appearance_gate`` sigmas is
 someone else. With the appearance known on both sides the memory lasts
 ``reacquire_appearance_s`` instead of ``reacquire_s``: the bones still say who it is when the
 position no longer can. The engine keeps the person's filter and bones through the renaming
 (:attr:`PersonTracker.renamed`).
 
-A person no sensor sees for ``keep_s`` is lost. Two persons whose centres come within
-``merge_m`` are one person seen twice (e.g. before the views agreed): the younger id is
-dropped. At most six persons (``MAX_BODIES``) are tracked at once.
+A person no sensor sees for ``keep_s`` is lost. Two persons whose centres stay within
+``merge_m`` for ``merge_s`` are one person seen twice (e.g. before the views agreed): the
+younger id is dropped; not while some sensor sees them as two bodies (nor ``apart_s`` after):
+two workers do pass within a few cm of each other. At most six persons (``MAX_BODIES``) are
+tracked at once.
 
 Body centres are the mean of the spine joints (SpineBase, SpineMid, SpineShoulder): they are
 the same in a mirrored view and the least occluded.
@@ -59,6 +67,8 @@ FloatArray = npt.NDArray[np.float64]
 
 _CENTRE: Final = np.array([int(Joint.SpineBase), int(Joint.SpineMid), int(Joint.SpineShoulder)])
 _BIG: Final = 1e6
+#: An instant later than any (ns); its negation is earlier than any.
+_NEVER: Final = np.iinfo(np.int64).max // 4
 
 
 @dataclass(frozen=True)
@@ -66,9 +76,10 @@ class AssociationConfig:
     """Gates (m, horizontal) and times (s) of the person tracker (see the module docstring)."""
 
     gate_m: float = 0.5
+    view_gate_m: float = 0.3
     sticky_gate_m: float = 0.9
     keep_s: float = 1.0
-    reacquire_s: float = 8.0
+    reacquire_s: float = 30.0
     reacquire_m: float = 1.0
     reacquire_speed: float = 1.5
     confirm_ticks: int = 2
@@ -80,6 +91,8 @@ class AssociationConfig:
     reacquire_appearance_s: float = 60.0
     appearance_hold_s: float = 1.0
     appearance_frames: int = 5
+    merge_s: float = 1.0
+    apart_s: float = 2.0
 
 
 def body_centres(positions: FloatArray) -> FloatArray:
@@ -149,6 +162,10 @@ class PersonTracker:
         self.appeared = np.full((p, 3), np.nan)
         self.appeared_ns = np.zeros(p, dtype=np.int64)
         self.renamed = np.zeros(p, dtype=bool)
+        #: (P, P) the last instant one sensor saw the two persons as two bodies, and since when
+        #: they have been within ``merge_m`` (see :meth:`_duplicates`).
+        self.apart_ns = np.full((p, p), -_NEVER, dtype=np.int64)
+        self.close_ns = np.full((p, p), _NEVER, dtype=np.int64)
         self.next_id = 1
         self.overflow = 0
 
@@ -213,6 +230,22 @@ class PersonTracker:
                 taken[s, slot[s, b]] = True
         rest = valid & (slot < 0)
         if rest.any() and self.active.any():
+            # A person some sensor's sticky body places this tick is measured, not predicted:
+            # another sensor's body of it lies within view_gate_m of that (same person across
+            # sensors: at most 0.22 m on the simulator), not within the wider gate.
+            on = slot >= 0
+            n_on = np.zeros(self.active.shape[0])
+            np.add.at(n_on, slot[on], 1.0)
+            anchor = np.zeros((self.active.shape[0], 3))
+            np.add.at(anchor, slot[on], centres[on])
+            anchored = n_on > 0
+            anchor = np.where(anchored[:, None], anchor / np.maximum(n_on, 1.0)[:, None], pred)
+            dist = np.where(
+                anchored[None, None],
+                _horizontal_distance(centres[:, :, None, :], anchor[None, None]),
+                dist,
+            )
+            gate = np.where(anchored, np.minimum(gate, c.view_gate_m), gate)
             for s in np.flatnonzero(rest.any(axis=1)):
                 rows = np.flatnonzero(rest[s])
                 cols = np.flatnonzero(self.active & ~taken[s])
@@ -284,6 +317,8 @@ class PersonTracker:
             self.last_ns[p] = t_ns
             self.ticks[p] = 0
             self.lateral[p] = np.nan
+            self.apart_ns[p, :] = self.apart_ns[:, p] = -_NEVER
+            self.close_ns[p, :] = self.close_ns[:, p] = _NEVER
             for s, b in members:
                 slot[s, b] = p
 
@@ -315,19 +350,21 @@ class PersonTracker:
                 if bones is None
                 else appearance_scale(bones, lp.bones, c.appearance_min_bones)
             )
+            # Position: uniform-ish over the disc the person may have walked (its area grows
+            # with the time lost: a person lost long ago is a weaker candidate than one just
+            # lost nearby), the squared relative distance within it.
+            cost = 2.0 * np.log(reach / c.reacquire_m) + (d / reach) ** 2
             if np.isnan(scale):
-                # Bones in common unknown: position only, for reacquire_s; a body whose bones
-                # are known was not contradicted by this person: as long as an appearance.
-                if lost_s > (c.reacquire_s if bones is None else c.reacquire_appearance_s):
+                # Bones in common unknown: position only, for reacquire_s whichever side lacks
+                # them (the appearance memory needs both); z^2 = 1, a true match's expectation.
+                if lost_s > c.reacquire_s:
                     continue
-                # Position only: the nearest (as without the cue); a known body against a
-                # lost person of unknown bones: z^2 = 1, a true match's expectation.
-                cost = d if bones is None else (d / reach) ** 2 + 1.0
+                cost += 1.0
             else:
                 z = (scale - 1.0) / c.appearance_sigma
                 if abs(z) > c.appearance_gate or lost_s > c.reacquire_appearance_s:
                     continue
-                cost = (d / reach) ** 2 + z * z
+                cost += z * z
             if cost < best_cost:
                 best, best_cost = i, cost
         if best >= 0:
@@ -368,10 +405,7 @@ class PersonTracker:
         merged = np.zeros_like(timed_out)
         act = np.flatnonzero(self.active & ~timed_out)
         if act.size > 1:
-            d = _horizontal_distance(self.centre[act, None], self.centre[None, act])
-            for i, j in zip(*np.nonzero(np.triu(d < c.merge_m, k=1)), strict=True):
-                a, b = act[i], act[j]
-                merged[a if self.person_id[a] > self.person_id[b] else b] = True
+            merged[act] = self._duplicates(act, t_ns)
         for p in np.flatnonzero(timed_out):
             learnt = np.full(len(BONES), np.nan) if bones is None else bones[p].copy()
             self.lost.append(
@@ -380,6 +414,29 @@ class PersonTracker:
         gone = timed_out | merged
         self.active &= ~gone
         self.member_ok[:, gone] = False
+
+    def _duplicates(self, act: npt.NDArray[np.intp], t_ns: int) -> npt.NDArray[np.bool_]:
+        """``(A,)`` which of the active slots ``act`` are the younger of two persons that are
+        one person seen twice: centres within ``merge_m`` for ``merge_s`` on end, and no sensor
+        seeing them as two bodies for ``apart_s``. Two workers do pass within a few cm of each
+        other (workshop-6, seed 1, 16.3 s: 4 cm, one Kinect seeing both), a duplicate stays."""
+        c = self.config
+        pair = (act[:, None], act[None, :])
+        both = self.member_ok[:, act]
+        apart = (both[:, :, None] & both[:, None, :]).any(axis=0)
+        self.apart_ns[pair] = np.where(apart, t_ns, self.apart_ns[pair])
+        d = _horizontal_distance(self.centre[act, None], self.centre[None, act])
+        close = d < c.merge_m
+        self.close_ns[pair] = np.where(close, np.minimum(self.close_ns[pair], t_ns), _NEVER)
+        merge = (
+            close
+            & (t_ns - self.close_ns[pair] >= c.merge_s * NS_PER_S)
+            & (t_ns - self.apart_ns[pair] > c.apart_s * NS_PER_S)
+        )
+        out = np.zeros(act.shape[0], dtype=bool)
+        for i, j in zip(*np.nonzero(np.triu(merge, k=1)), strict=True):
+            out[i if self.person_id[act[i]] > self.person_id[act[j]] else j] = True
+        return out
 
     def _settle(self, bones: FloatArray | None, t_ns: int) -> None:
         """Give the settling slots whose bones are learnt (or whose hold is over) their id:
