@@ -174,15 +174,23 @@ class PersonTracker:
         sensors: npt.NDArray[np.intp],
         tracking_id: npt.NDArray[np.uint64],
         centres: FloatArray,
+        t_ns: npt.NDArray[np.int64] | None = None,
     ) -> tuple[FloatArray, FloatArray]:
         """Facing prior of the bodies ``tracking_id`` (n, B) with ``centres`` (n, B, 3) of
-        frames of the ``sensors`` (n,): ``(lateral, velocity)``, each (n, B, 3), of the person
-        each body belonged to at the last tick, or else of the nearest person within
-        ``gate_m`` (a newly acquired body); NaN where there is none."""
+        frames of the ``sensors`` (n,) taken at ``t_ns`` (n,): ``(lateral, velocity)``, each
+        (n, B, 3), of the person each body belonged to at the last tick, or else of the
+        person whose predicted centre (constant velocity to ``t_ns``; without it the last
+        centre) is nearest within ``gate_m`` (a newly acquired body); NaN where there is
+        none. The prediction matters where two workers pass each other: the wrong one's prior
+        decides the view wrongly (workshop-6 seed 2, 16.4 s, a worker unseen for 0.2 s)."""
         hit = (tracking_id[:, :, None] == self.member[sensors][:, None, :]) & self.member_ok[
             sensors
         ][:, None, :]
-        dist = _horizontal_distance(centres[:, :, None, :], self.centre[None, None])
+        at = self.centre[None]
+        if t_ns is not None:
+            dt = np.clip((t_ns[:, None] - self.last_ns[None]) / NS_PER_S, 0.0, 0.5)
+            at = at + self.velocity[None] * dt[..., None]  # (n, P, 3)
+        dist = _horizontal_distance(centres[:, :, None, :], at[:, None])
         dist = np.where(self.active[None, None] & np.isfinite(dist), dist, _BIG)
         near = (dist == dist.min(axis=-1, keepdims=True)) & (dist < self.config.gate_m)
         pick = np.where(hit.any(axis=-1, keepdims=True), hit, near)

@@ -376,7 +376,7 @@ class FusionEngine:
         world = np.matmul(pos, self._rot_t[ps]) + self._trans[ps, None]
         world = np.where(valid[:, None, None], world, np.nan)
         lateral, velocity = self.tracker.facing_prior(
-            ps, buf.tid[ps, pk, pb][:, None], body_centres(world)[:, None]
+            ps, buf.tid[ps, pk, pb][:, None], body_centres(world)[:, None], buf.ts[ps, pk]
         )
         score = rear_score(
             world, st, self._trans[ps], lateral[:, 0], velocity[:, 0], self.config.facing

@@ -177,3 +177,22 @@ def test_a_person_just_lost_with_matching_bones_beats_one_lost_long_ago() -> Non
     # Learnt over a second at the frustum edge: 1 % long (0.3 sigma).
     measured = 1.01 * ref * (1.0 + np.random.default_rng(6).normal(0.0, 0.01, 24))
     assert tr._reacquire(np.array([-0.51, 1.0, 1.12]), t, measured) == 2
+
+
+def test_a_new_body_takes_the_facing_prior_of_the_person_predicted_nearest() -> None:
+    # workshop-6 seed 2, 16.4 s: worker 2, unseen for 0.2 s, re-appears in Kinect 1 next to
+    # worker 1 (0.27 m from worker 1's last centre, 0.37 m from its own); they face different
+    # ways, and worker 1's prior un-mirrored the view wrongly for four frames.
+    t = 20 * NS_PER_S
+    tr = PersonTracker(2, AssociationConfig())
+    tr.active[:2] = True
+    tr.centre[:2] = [[-0.73, 1.0, -1.64], [-0.70, 1.0, -1.47]]
+    tr.velocity[:2] = [[-0.05, 0.0, 0.62], [1.41, 0.0, 0.11]]
+    tr.last_ns[:2] = [t - 6 * P, t - P]
+    tr.lateral[:2] = [[0.63, 0.0, -0.77], [0.07, 0.0, -1.0]]
+    body = np.array([[[-0.94, 1.0, -1.34]]])
+    tid = np.array([[99]], dtype=np.uint64)
+    lateral, _ = tr.facing_prior(np.array([0]), tid, body, np.array([t]))
+    assert np.allclose(lateral[0, 0], tr.lateral[0])
+    without, _ = tr.facing_prior(np.array([0]), tid, body)
+    assert np.allclose(without[0, 0], tr.lateral[1])  # the last centres alone: the wrong one
