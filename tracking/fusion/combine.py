@@ -156,6 +156,9 @@ def fill_missing(
     missing joints are taken from it. Returns the
     positions and ``(P, 25)`` which joints were filled. A person with fewer than three joints
     in common keeps its NaN joints."""
+    missing = ~np.isfinite(positions).all(axis=-1)
+    if not missing.any():  # the usual tick: nothing to fill, no fit to make
+        return positions.copy(), missing
     both = np.asarray(np.isfinite(positions).all(axis=-1) & np.isfinite(memory).all(axis=-1))
     w = both * (1.0 if weights is None else np.where(both, weights, 0.0) + 1e-6 * both)
     total = w.sum(axis=1)
@@ -175,6 +178,5 @@ def fill_missing(
     m = memory - ca[:, None]
     moved = np.stack([c * m[..., 0] + s * m[..., 2], m[..., 1], -s * m[..., 0] + c * m[..., 2]], -1)
     moved = moved + cb[:, None]
-    missing = ~np.isfinite(positions).all(axis=-1)
     fill = missing & ok[:, None] & np.isfinite(moved).all(axis=-1)
     return np.where(fill[..., None], moved, positions), fill

@@ -85,6 +85,14 @@ _LEFT_RIGHT = [
 _PRIOR_CHECK_EVERY = 5
 #: Marks a state outside 0..2 between ``push`` and cleaning.
 _BAD_STATE = 255
+#: A frame without bodies, as :meth:`FrameBuffer.insert` takes it.
+_NO_BODIES: Final = (
+    np.zeros(0, dtype=np.uint64),
+    np.zeros((0, N_JOINTS, 3)),
+    np.zeros((0, N_JOINTS), dtype=np.uint8),
+    np.zeros((0, N_JOINTS, 4)),
+    np.zeros((0, N_JOINTS)),
+)
 
 
 def _as_int(value: object) -> int:
@@ -279,6 +287,13 @@ class FusionEngine:
         try:
             tid = np.asarray(tracking_id, dtype=np.uint64).reshape(-1)
             n = tid.shape[0]
+            if n == 0:  # most frames of most sensors: nothing but the instant to store
+                fn, ts = int(frame_number), int(timestamp_ns)
+                t_ref = self._reference_time(s, fn, ts)
+                why = self.buffer.insert(s, t_ref, *_NO_BODIES)
+                if why is not None:
+                    self.issues.report("late_frame", sensor_id, t_ref, f"frame dropped: {why}")
+                return
             pos = np.asarray(positions, dtype=np.float64).reshape(n, N_JOINTS, 3)
             st = np.asarray(states, dtype=np.int64).reshape(n, N_JOINTS)
             ori = (
