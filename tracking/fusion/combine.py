@@ -156,7 +156,7 @@ def fill_missing(
     missing joints are taken from it. Returns the
     positions and ``(P, 25)`` which joints were filled. A person with fewer than three joints
     in common keeps its NaN joints."""
-    missing = ~np.isfinite(positions).all(axis=-1)
+    missing = np.asarray(~np.isfinite(positions).all(axis=-1))
     if not missing.any():  # the usual tick: nothing to fill, no fit to make
         return positions.copy(), missing
     both = np.asarray(np.isfinite(positions).all(axis=-1) & np.isfinite(memory).all(axis=-1))
