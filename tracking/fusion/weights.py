@@ -164,8 +164,11 @@ class JointWeightConfig:
         Weight factor of a joint whose line of sight passes through another person's torso.
     residual_m
         Scale of the robust re-weighting against the other views' consensus (Cauchy weight
-        ``1 / (1 + (r / s)^2)``): disagreement is the strongest evidence of an occlusion the
-        SDK did not flag.
+        ``1 / (1 + (r / s)^2)``): a guard against gross outliers (a joint a quarter metre off
+        the others). Measured on the simulator (workshop-6, seeds 2-5): a tight scale (40 mm)
+        *costs* accuracy, with two or three views that disagree by a few cm it leans on
+        whichever is heavier (0.4-0.6 mm MPJPE and 3-6 points of coverage); 0.25 m was as good
+        as no re-weighting at all.
     """
 
     distance_gain: float = 0.25
@@ -175,7 +178,7 @@ class JointWeightConfig:
     edge_margin_rad: float = float(np.radians(10.0))
     edge_floor: float = 0.1
     occluded_factor: float = 0.2
-    residual_m: float = 0.04
+    residual_m: float = 0.25
 
 
 def joint_weights(
