@@ -81,11 +81,19 @@ def registration(
 
 @app.command("fusion")
 @cli_errors
-def fusion(json_path: JsonOption = None) -> None:
+def fusion(
+    json_path: JsonOption = None,
+    seconds: Annotated[
+        float, typer.Option(help="Simulated seconds (the benchmark's figures: 60).")
+    ] = 60.0,
+    seed: Annotated[int, typer.Option(help="Random seed (the benchmark's figures: 1).")] = 1,
+) -> None:
     """Every fusion method against ground truth on workshop-6, and tick times."""
     from tracking.fusion.bench import bench_fusion
 
-    bench_fusion(json_path)
+    if not seconds > 0:
+        raise ValidationError(f"--seconds must be positive, got {seconds}")
+    bench_fusion(json_path, seconds=seconds, seed=seed)
 
 
 @app.command("export")

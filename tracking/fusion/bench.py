@@ -232,9 +232,12 @@ def _targets(
     }
 
 
-def bench_fusion(json_path: Path | None = None) -> dict[str, Any]:
+def bench_fusion(
+    json_path: Path | None = None, *, seconds: float = SECONDS, seed: int = SEED
+) -> dict[str, Any]:
     """Run the benchmark (module docstring), print its tables and return (and optionally
-    write) the JSON document."""
+    write) the JSON document. ``seconds`` and ``seed`` other than the defaults are for
+    shorter runs and other seeds while working; the benchmark's figures use the defaults."""
     from rich.table import Table
 
     from tracking.cli._console import console
@@ -245,13 +248,13 @@ def bench_fusion(json_path: Path | None = None) -> dict[str, Any]:
     t_start = time.perf_counter()
     base = load("workshop-6")
     one_rec = simulate(
-        dataclasses.replace(base, workers=base.workers[:1]), seconds=SECONDS, seed=SEED
+        dataclasses.replace(base, workers=base.workers[:1]), seconds=seconds, seed=seed
     )
-    two_rec = simulate(base, seconds=SECONDS, seed=SEED)
+    two_rec = simulate(base, seconds=seconds, seed=seed)
     one = evaluate(one_rec)
     two = evaluate(two_rec)
     wall_6, cpu_6 = tick_times_us(one_rec)
-    wall_10, cpu_10 = tick_times_us(scene(5.0, n_sensors=10, n_persons=6, seed=SEED), 0)
+    wall_10, cpu_10 = tick_times_us(scene(5.0, n_sensors=10, n_persons=6, seed=seed), 0)
     timing = {
         "6x1": float(np.median(cpu_6)),
         "10x6": float(np.median(cpu_10)),
@@ -267,8 +270,8 @@ def bench_fusion(json_path: Path | None = None) -> dict[str, Any]:
         "command": "ergotrack bench fusion",
         "setup": {
             "preset": "workshop-6",
-            "seconds": SECONDS,
-            "seed": SEED,
+            "seconds": seconds,
+            "seed": seed,
             "registration": "ground truth cam_to_world and clocks (all methods the same)",
             "latency_ms": LATENCY_NS / 1e6,
             "coverage": "share of observed (person, instant) pairs with all 25 joints < 100 mm",
@@ -297,7 +300,7 @@ def bench_fusion(json_path: Path | None = None) -> dict[str, Any]:
     }
     for title, res in (("one worker", one), ("two workers", two)):
         table = Table(
-            title=f"fusion, workshop-6, {title} ({SECONDS:.0f} s, seed {SEED})",
+            title=f"fusion, workshop-6, {title} ({seconds:g} s, seed {seed})",
             title_justify="left",
         )
         for col in (

@@ -25,3 +25,10 @@ def test_fuse_writes_a_fused_recording(tmp_path: Path) -> None:
     assert again.exit_code == 2 and "exists" in again.output
     none = runner.invoke(app, [str(src), "-o", str(tmp_path / "x.etrec")])
     assert none.exit_code == 2 and "--extrinsics" in none.output
+
+
+def test_bench_fusion_refuses_a_run_without_time() -> None:
+    from tracking.cli.bench import app as bench_app
+
+    res = CliRunner().invoke(bench_app, ["fusion", "--seconds", "0"])
+    assert res.exit_code != 0 and "--seconds must be positive" in res.output
