@@ -147,12 +147,17 @@ class JointWeightConfig:
     side_gain
         Per joint group (torso, arms, hands, legs): how much the error grows in a side view,
         ``sigma ~ 1 + k |sin phi|``; limbs suffer more than the torso (eq. (2)'s argument:
-        limbs are reliable up to 30 deg).
+        limbs are reliable up to 30 deg). Halved from (0.5, 1, 1, 0.8) on the simulator
+        (workshop-6 seeds 2-4, see ``docs/fusion.md``): a side view's error grows less than
+        those factors said, and discounting it threw information away.
     rear_factor
         Per group: weight of an (un-mirrored) rear view relative to a front view. The paper
         drops rear views; once un-mirrored, the visible joints of a rear view are nearly as
         good as a front view's (the hidden ones are Inferred and weighed down by their state),
-        so we keep the torso of a rear view at 0.8 and its limbs lower.
+        so we keep the torso of a rear view at 0.9 and its limbs lower (raised from (0.8, 0.3,
+        0.2, 0.5) on the simulator, seeds 2-4; the simulator's rear views are as good as its
+        front views but for the limb degradation, a real Kinect's may be worse: to re-check on
+        real rear views with ground truth).
     inferred
         Weight of an Inferred joint relative to a Tracked one (NotTracked weighs zero).
     edge_margin_rad
@@ -172,8 +177,8 @@ class JointWeightConfig:
     """
 
     distance_gain: float = 0.25
-    side_gain: tuple[float, float, float, float] = (0.5, 1.0, 1.0, 0.8)
-    rear_factor: tuple[float, float, float, float] = (0.8, 0.3, 0.2, 0.5)
+    side_gain: tuple[float, float, float, float] = (0.25, 0.5, 0.5, 0.4)
+    rear_factor: tuple[float, float, float, float] = (0.9, 0.5, 0.4, 0.7)
     inferred: float = 0.08
     edge_margin_rad: float = float(np.radians(10.0))
     edge_floor: float = 0.1
