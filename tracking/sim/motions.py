@@ -402,16 +402,25 @@ def compile_script(
 
 
 def walk_progress(seg: Segment, tau: FloatArray) -> FloatArray:
-    """Distance walked (m) at local time ``tau``: 0.3 s ramps at either end, else ``speed``."""
+    """Distance walked (m) at local time ``tau`` (s) of a walk of ``speed * (dur - 0.6)`` m.
+
+    A trapezoidal speed profile: ramps of 0.6 s at either end, else ``speed``. A walk too short
+    for both ramps (under 1.2 s) ramps up for half of it and down for the other half, at the
+    peak speed that still covers its length: the distance rises monotonically from 0 to the
+    length, never past it (a walk that ran off its path's end turned the worker round).
+    """
     dur = seg.t1 - seg.t0
-    ramp = 0.3
-    v = seg.speed
+    length = seg.speed * max(dur - 0.6, 0.0)
+    ramp = min(0.3, dur / 4)  # half a ramp's duration
+    if ramp <= 0.0:
+        return np.zeros_like(np.asarray(tau, dtype=np.float64))
+    v = length / (dur - 2 * ramp)  # peak speed: ``seg.speed`` unless the walk is short
     tau = np.clip(tau, 0.0, dur)
     up = np.minimum(tau, 2 * ramp) ** 2 * v / (4 * ramp)
-    mid = np.clip(tau - 2 * ramp, 0.0, dur - 4 * ramp) * v if dur > 4 * ramp else tau * 0
+    mid = np.clip(tau - 2 * ramp, 0.0, dur - 4 * ramp) * v
     down_t = np.clip(tau - (dur - 2 * ramp), 0.0, 2 * ramp)
     down = v * down_t - down_t**2 * v / (4 * ramp)
-    return np.asarray(up * (tau <= 2 * ramp) + (v * ramp + mid) * (tau > 2 * ramp) + down)
+    return np.asarray(np.where(tau <= 2 * ramp, up, v * ramp + mid + down))
 
 
 def along_path(path: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
