@@ -18,6 +18,7 @@ from tracking.errors import ErgotrackError
 from tracking.recording import Recording
 from web import crud
 from web._columns import jsonable
+from web.analysis.drawn import DRAWINGS, analysis_for_view
 from web.analysis.engine import TaskMark, analyse_recording, tracked_share
 from web.analysis.models import SessionAnalysis
 from web.audit.service import record
@@ -170,12 +171,31 @@ def scores_svg(a: SessionAnalysis) -> str:
     )
 
 
-def plots(a: SessionAnalysis) -> list[str]:
-    """The session's plots: tracking share, and angles and scores if analysed."""
-    out = [tracking_svg(a)] if a.timeline.get("tracking") else []
-    if a.status == "done":
-        out += [angles_svg(a), scores_svg(a)]
-    return out
+#: The plots of an analysed session by name (URL ``/api/sessions/{id}/plots/{name}.svg``).
+PLOTS: dict[str, Callable[[SessionAnalysis], str]] = {
+    "tracking": tracking_svg,
+    "angles": angles_svg,
+    "scores": scores_svg,
+}
+
+
+def drawn_plot(name: str, a: SessionAnalysis, key: str) -> str:
+    """Plot ``name`` of ``a`` (see :data:`PLOTS`), kept under ``a``'s content ``key``
+    (``web.analysis.drawn``): drawn once per content, not per view."""
+    return DRAWINGS.get((name, key), lambda: PLOTS[name](a))
+
+
+def plots(a: SessionAnalysis, key: str) -> list[str]:
+    """The session's plots: tracking share, and angles and scores if analysed (kept under
+    ``a``'s content ``key``; ``a.timeline`` is read only when they are drawn)."""
+
+    def draw() -> list[str]:
+        names = ["tracking"] if a.timeline.get("tracking") else []
+        if a.status == "done":
+            names += ["angles", "scores"]
+        return [drawn_plot(n, a, key) for n in names]
+
+    return DRAWINGS.get(("plots", key), draw)
 
 
 def key_frame_views(a: SessionAnalysis) -> list[dict[str, Any]]:
@@ -189,24 +209,37 @@ def key_frame_views(a: SessionAnalysis) -> list[dict[str, Any]]:
     return out
 
 
+def drawn_key_frames(a: SessionAnalysis, key: str) -> list[dict[str, Any]]:
+    """:func:`key_frame_views` kept under ``a``'s content ``key`` (read only: shared)."""
+    return DRAWINGS.get(("key_frames", key), lambda: key_frame_views(a))
+
+
+def recording_tracking_svg(row: RecordingSession, read: Callable[[], Recording]) -> str:
+    """The tracking plot of a session never analysed, from its recording (``read`` loads it),
+    kept under the file's SHA-256 (a stored recording never changes)."""
+    return DRAWINGS.get(
+        ("tracking-recording", row.file_sha256), lambda: tracking_chart(tracked_share(read()))
+    )
+
+
 def page_context(
     session: Session, row: RecordingSession, read: Callable[[], Recording]
 ) -> dict[str, Any]:
     """What session pages and sheets show of the analysis: ``analysis`` (or ``None``),
     ``plots`` (SVG), ``key_frames`` (with their SVG) and ``critical`` (intervals).
-    ``read`` loads the recording, needed only for a session never analysed."""
-    a = get_analysis(session, row.id)  # type: ignore[arg-type]
-    if a is None:
-        recording = read()
+    ``read`` loads the recording, needed only for a session never analysed (and drawn once)."""
+    found = analysis_for_view(session, row.id)  # type: ignore[arg-type]
+    if found is None:
         return {
             "analysis": None,
-            "plots": [tracking_chart(tracked_share(recording))],
+            "plots": [recording_tracking_svg(row, read)],
             "key_frames": [],
             "critical": [],
         }
+    a, key = found
     return {
         "analysis": a,
-        "plots": plots(a),
-        "key_frames": key_frame_views(a),
+        "plots": plots(a, key),
+        "key_frames": drawn_key_frames(a, key),
         "critical": a.result.get("critical", []),
     }

@@ -6,7 +6,7 @@ from typing import Any
 
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, Response
-from sqlmodel import Session
+from sqlmodel import Session, select
 from starlette.datastructures import UploadFile
 
 from tracking.recording import read_recording
@@ -48,11 +48,14 @@ def _id(values: dict[str, Any], key: str, what: str) -> int:
 
 @pages.get("/sessions", response_class=HTMLResponse)
 def session_list(request: Request, session: SessionDep) -> Response:
-    stations = {s.id: s for s in list_stations(session)}
-    workers = {w.id: w for w in list_workers(session)}
+    # Names only: the list shows no more of them (stations' tasks would be a query more).
+    stations = {s.id: s for s in session.execute(select(Station.id, Station.name))}
+    workers = {w.id: w for w in session.execute(select(Worker.id, Worker.code))}
     raw = request.query_params.get("page", "1")
     page = int(raw) if raw.isdigit() and int(raw) > 0 else 1
-    rows, total = service.list_sessions(session, limit=PAGE_SIZE, offset=(page - 1) * PAGE_SIZE)
+    rows, total = service.list_sessions(
+        session, limit=PAGE_SIZE, offset=(page - 1) * PAGE_SIZE, brief=True
+    )
     ctx = {
         "sessions": rows,
         "stations": stations,

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, File, Form, Query, UploadFile
+from fastapi import APIRouter, Depends, File, Form, Query, Request, UploadFile
 from fastapi.responses import Response
 
 from tracking.recording import read_recording
 from web.analysis import service as views
+from web.analysis.drawn import analysis_for_view
 from web.analysis.models import SessionAnalysis
 from web.analysis.service import get_analysis
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
 from web.errors import NotFound
+from web.etags import revalidated
 from web.schemas import Page
 from web.sessions import service
 from web.sessions.models import RecordingSession
@@ -79,8 +81,6 @@ def analysis_of(session: SessionDep, row: SessionRowDep) -> SessionAnalysis:
 
 AnalysisDep = Annotated[SessionAnalysis, Depends(analysis_of)]
 
-PLOTS = {"tracking": views.tracking_svg, "angles": views.angles_svg, "scores": views.scores_svg}
-
 
 @router.get("/{session_id}/analysis", response_model=AnalysisPublic)
 def read_analysis(a: AnalysisDep) -> SessionAnalysis:
@@ -110,24 +110,33 @@ def set_task_marks(
 
 
 @router.get("/{session_id}/plots/{name}.svg", response_class=Response)
-def plot(name: str, row: SessionRowDep, session: SessionDep, settings: SettingsDep) -> Response:
-    """``tracking`` (share of tracked joints per camera), ``angles`` or ``scores`` over time."""
-    if name not in PLOTS:
-        raise NotFound(f"no plot {name!r}; plots: {', '.join(PLOTS)}")
-    a = get_analysis(session, row.id)  # type: ignore[arg-type]
-    if a is None and name == "tracking":
-        svg = service.tracking_plot(read_recording(service.stored_path(settings, row)))
-    elif a is None or (a.status != "done" and name != "tracking"):
+def plot(
+    name: str, request: Request, row: SessionRowDep, session: SessionDep, settings: SettingsDep
+) -> Response:
+    """``tracking`` (share of tracked joints per camera), ``angles`` or ``scores`` over time.
+    With an ``ETag``: a browser that has this drawing gets 304 (``If-None-Match``)."""
+    if name not in views.PLOTS:
+        raise NotFound(f"no plot {name!r}; plots: {', '.join(views.PLOTS)}")
+    found = analysis_for_view(session, row.id)  # type: ignore[arg-type]
+    if found is None and name == "tracking":
+        svg = views.recording_tracking_svg(
+            row, lambda: read_recording(service.stored_path(settings, row))
+        )
+    elif found is None or (found[0].status != "done" and name != "tracking"):
         raise NotFound(f"session {row.id} is not analysed: no {name} plot")
     else:
-        svg = PLOTS[name](a)
-    return Response(svg, media_type="image/svg+xml")
+        svg = views.drawn_plot(name, *found)
+    return revalidated(request, svg, "image/svg+xml")
 
 
 @router.get("/{session_id}/key-frames/{index}.svg", response_class=Response)
-def key_frame(index: int, a: AnalysisDep) -> Response:
-    """Key frame ``index`` (0-based, as listed in the analysis) drawn from the side and front."""
-    frames = views.key_frame_views(a)
+def key_frame(index: int, request: Request, row: SessionRowDep, session: SessionDep) -> Response:
+    """Key frame ``index`` (0-based, as listed in the analysis) drawn from the side and front.
+    With an ``ETag``, as the plots."""
+    found = analysis_for_view(session, row.id)  # type: ignore[arg-type]
+    if found is None:
+        raise NotFound(f"session {row.id} has no analysis yet: POST .../analysis runs it")
+    frames = views.drawn_key_frames(*found)
     if not 0 <= index < len(frames):
         raise NotFound(f"no key frame {index}; this analysis has {len(frames)}")
-    return Response(frames[index]["svg"], media_type="image/svg+xml")
+    return revalidated(request, frames[index]["svg"], "image/svg+xml")

@@ -15,6 +15,7 @@ import tempfile
 from pathlib import Path
 from typing import IO, Any
 
+from sqlalchemy.orm import defer
 from sqlmodel import Session, col, func, select
 
 from tracking.errors import DamagedRecordingError, RecordingError
@@ -37,11 +38,21 @@ from web.workers.models import Worker
 _CHUNK = 1 << 20
 
 
+#: Not shown in session lists: left unloaded by ``list_sessions(brief=True)`` (the summary is
+#: about a kilobyte of JSON a row); reading one then raises instead of a query per row.
+_NOT_LISTED = ("summary", "task_marks", "notes")
+
+
 def list_sessions(
-    session: Session, *, limit: int | None = None, offset: int = 0
+    session: Session, *, limit: int | None = None, offset: int = 0, brief: bool = False
 ) -> tuple[list[RecordingSession], int]:
-    """Newest first, ``limit`` from ``offset``; and how many there are in all."""
+    """Newest first, ``limit`` from ``offset``; and how many there are in all. ``brief``: the
+    rows without their summary, task marks and notes (for list pages)."""
     query = select(RecordingSession).order_by(col(RecordingSession.id).desc()).offset(offset)
+    if brief:
+        query = query.options(
+            *(defer(getattr(RecordingSession, c), raiseload=True) for c in _NOT_LISTED)
+        )
     rows = list(session.exec(query.limit(limit) if limit is not None else query).all())
     total = session.exec(select(func.count()).select_from(RecordingSession)).one()
     return rows, int(total)
