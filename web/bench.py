@@ -95,8 +95,8 @@ def _database(folder: Path, n_sessions: int) -> tuple[Settings, dict[str, Any]]:
 
 
 @contextmanager
-def _server(settings: Settings) -> Iterator[str]:
-    """``python -m web serve`` on a free port with ``settings``' data dir."""
+def _server(settings: Settings, workers: int = 1) -> Iterator[str]:
+    """``python -m web serve --workers N`` on a free port with ``settings``' data dir."""
     import socket
 
     with socket.socket() as s:
@@ -108,8 +108,9 @@ def _server(settings: Settings) -> Iterator[str]:
     }
     env.pop("ERGOTRACK_DATABASE_URL", None)
     log = (settings.data_dir / "server.log").open("wb")
+    where = ["--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "web", "serve", "--host", "127.0.0.1", "--port", str(port)],
+        [sys.executable, "-m", "web", "serve", *where],
         env=env,
         stdout=log,
         stderr=subprocess.STDOUT,
@@ -194,10 +195,10 @@ def _pdf_seconds(url: str, ids: dict[str, Any], n: int = 3) -> list[float]:
     return out
 
 
-def _run(n_sessions: int) -> dict[str, Any]:
+def _run(n_sessions: int, workers: int = 1) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="ergotrack-bench-web-") as tmp:
         settings, ids = _database(Path(tmp), n_sessions)
-        with _server(settings) as url:
+        with _server(settings, workers) as url:
             times = _load(url, ids)
             pdf = _pdf_seconds(url, ids)
     page, api = np.array(times["page"]), np.array(times["api"])
@@ -214,16 +215,20 @@ def _run(n_sessions: int) -> dict[str, Any]:
 
 
 def bench_web(
-    json_path: Path | str | None = None, *, console: Console | None = None
+    json_path: Path | str | None = None, *, console: Console | None = None, workers: int = 1
 ) -> dict[str, Any]:
     """Run the benchmark, print a table, write JSON (if ``json_path``); returns the figures:
     ``page_ms_p50``, ``page_ms_p95``, ``api_ms_p95``, ``pdf_seconds`` (10,000 sessions) and
-    ``baseline`` (the same with 100 sessions)."""
+    ``baseline`` (the same with 100 sessions). ``workers``: server processes (``serve
+    --workers``; the default and the app's is 1)."""
     console = console or Console()
-    baseline = _run(100)
-    full = _run(10_000)
+    baseline = _run(100, workers)
+    full = _run(10_000, workers)
     keys = ("page_ms_p50", "page_ms_p95", "api_ms_p50", "api_ms_p95", "pdf_seconds")
-    table = Table(title=f"ergotrack web: {CLIENTS} concurrent clients × {ROUNDS} rounds")
+    table = Table(
+        title=f"ergotrack web: {CLIENTS} concurrent clients × {ROUNDS} rounds, "
+        f"{workers} server worker{'s' if workers > 1 else ''}, load {os.getloadavg()[0]:.2f}"
+    )
     table.add_column("figure")
     table.add_column("100 sessions (baseline)", justify="right")
     table.add_column("10,000 sessions", justify="right")
@@ -237,6 +242,8 @@ def bench_web(
     result = {k: full[k] for k in keys} | {
         "sessions": full["sessions"],
         "clients": CLIENTS,
+        "workers": workers,
+        "load_1min": os.getloadavg()[0],
         "requests": full["requests"],
         "pdf_seconds_max": full["pdf_seconds_max"],
         "meets_targets": full["page_ms_p95"] < TARGET_P95_MS

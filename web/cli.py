@@ -2,10 +2,10 @@
 
 ::
 
-    python -m web serve [--host 127.0.0.1] [--port 8000]
+    python -m web serve [--host 127.0.0.1] [--port 8000] [--workers 1]
     python -m web users add NAME [--role expert|admin] [--full-name TEXT] [--password-stdin]
     python -m web users list
-    python -m web bench [--json FILE]
+    python -m web bench [--json FILE] [--workers 1]
 
 Settings come from the ``ERGOTRACK_*`` environment (see ``web.settings``); the database is
 upgraded to the newest schema before anything else.
@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from pydantic import ValidationError as PydanticValidationError
 from rich.console import Console
+from sqlalchemy.engine import Engine
 from sqlmodel import Session, col, select
 
 import web.models  # noqa: F401  (every table mapped before the first query)
@@ -29,6 +30,9 @@ from web.auth.schemas import UserCreate
 from web.auth.service import create_user
 from web.errors import AppError, loc_text
 from web.settings import Settings
+
+if TYPE_CHECKING:
+    from fastapi import FastAPI
 
 # Own consoles (as tracking.cli's): importing tracking.cli here would be circular, since the
 # root CLI registers this app as ``ergotrack web``.
@@ -63,25 +67,64 @@ def _session(settings: Settings) -> Session:
     return Session(engine, expire_on_commit=False)
 
 
+#: Why ``serve --workers`` above 1 needs no fusion service.
+ONE_PROCESS_LIVE = (
+    "a live recording is kept in the server process that started it (web.live.recorder), so "
+    "with a fusion service configured (ERGOTRACK_FUSION_URL) the app runs as one worker"
+)
+
+
 @app.command()
 def serve(
     host: Annotated[str, typer.Option(help="address to listen on")] = "127.0.0.1",
     port: Annotated[int, typer.Option(min=1, max=65535, help="TCP port")] = 8000,
+    workers: Annotated[
+        int,
+        typer.Option(
+            min=1,
+            max=32,
+            help="server processes (default 1); more serve more users at once, only without a "
+            "fusion service (the live recording lives in one process)",
+        ),
+    ] = 1,
 ) -> None:
     """Run the app with uvicorn (database upgraded on start)."""
     import uvicorn
 
+    settings = _settings()
+    if workers > 1 and settings.fusion_url:
+        raise _fail(f"--workers {workers}: {ONE_PROCESS_LIVE}; use --workers 1")
+    if workers == 1:
+        from web.app import create_app
+
+        application = create_app(settings)
+        _hint_first_user(application.state.engine)
+        uvicorn.run(application, host=host, port=port)
+        return
+    # Upgrade once here, before the workers start (each would otherwise race to migrate); with
+    # SQLite, WAL lets the processes read while one writes.
+    engine = db.make_engine(settings)
+    db.upgrade(settings, engine)
+    db.use_wal(engine)
+    _hint_first_user(engine)
+    engine.dispose()
+    uvicorn.run("web.cli:worker_app", factory=True, host=host, port=port, workers=workers)
+
+
+def worker_app() -> FastAPI:
+    """One worker's app (``serve --workers N``), its settings read from the environment."""
     from web.app import create_app
 
-    settings = _settings()
-    application = create_app(settings)
-    with Session(application.state.engine) as session:
+    return create_app(_settings())
+
+
+def _hint_first_user(engine: Engine) -> None:
+    with Session(engine) as session:
         if session.exec(select(User)).first() is None:
             console.print(
                 "no users yet: add the first admin with "
                 "[bold]python -m web users add NAME --role admin[/]"
             )
-    uvicorn.run(application, host=host, port=port)
 
 
 @users.command("add")
@@ -126,11 +169,14 @@ def bench(
     json_out: Annotated[
         Path | None, typer.Option("--json", help="write the figures as JSON here")
     ] = None,
+    workers: Annotated[
+        int, typer.Option(min=1, max=32, help="server processes the app runs as (serve --workers)")
+    ] = 1,
 ) -> None:
     """Page and API latency with 10,000 sessions (baseline: 100) and PDF render time."""
     from web.bench import bench_web
 
-    bench_web(json_out, console=console)
+    bench_web(json_out, console=console, workers=workers)
 
 
 def main() -> None:

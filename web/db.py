@@ -59,6 +59,14 @@ def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
     cursor.close()
 
 
+def use_wal(engine: Engine) -> None:
+    """SQLite: switch the database file to write-ahead logging (kept in the file), so several
+    server processes read while one writes. Other databases: nothing to do."""
+    if engine.dialect.name == "sqlite":
+        with engine.connect() as conn:
+            conn.exec_driver_sql("PRAGMA journal_mode=WAL")
+
+
 def alembic_config(settings: Settings, engine: Engine | None = None) -> Config:
     """Alembic's configuration for this app; ``engine`` (if given) is the one it migrates."""
     config = Config()
