@@ -2,8 +2,10 @@
 10,000 sessions in the database, against the same requests with 100 sessions (the baseline,
 measured in the same run), and the time to render a sheet's PDF.
 
-The app runs as its own process (``python -m web serve`` on a loopback port, SQLite in a
-temporary data dir); :data:`CLIENTS` threads, each logged in with its own httpx client, send
+The app runs as its own processes (``python -m web serve --workers`` :data:`WORKERS` on a
+loopback port, SQLite in a temporary data dir: the app without a fusion service, as a review
+and sheet server for several users runs it; with a rig the app is one worker, see
+``web.cli.serve``); :data:`CLIENTS` threads, each logged in with its own httpx client, send
 :data:`ROUNDS` rounds of the page and API requests. One session is a real simulated recording
 (two Kinects, 8 s), fused and analysed, with a sheet; the others are rows copied from it (same
 file, same analysis), inserted in bulk. Targets: p95 under 100 ms, PDF under 3 s.
@@ -46,6 +48,8 @@ from web.sessions.models import RecordingSession
 from web.settings import Settings
 
 CLIENTS = 8
+#: Server processes by default: one per core of the 2-core machine the targets are set for.
+WORKERS = 2
 ROUNDS = 25
 PASSWORD = "bench password 1"
 TARGET_P95_MS = 100.0
@@ -95,7 +99,7 @@ def _database(folder: Path, n_sessions: int) -> tuple[Settings, dict[str, Any]]:
 
 
 @contextmanager
-def _server(settings: Settings, workers: int = 1) -> Iterator[str]:
+def _server(settings: Settings, workers: int = WORKERS) -> Iterator[str]:
     """``python -m web serve --workers N`` on a free port with ``settings``' data dir."""
     import socket
 
@@ -195,7 +199,7 @@ def _pdf_seconds(url: str, ids: dict[str, Any], n: int = 3) -> list[float]:
     return out
 
 
-def _run(n_sessions: int, workers: int = 1) -> dict[str, Any]:
+def _run(n_sessions: int, workers: int = WORKERS) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="ergotrack-bench-web-") as tmp:
         settings, ids = _database(Path(tmp), n_sessions)
         with _server(settings, workers) as url:
@@ -215,19 +219,23 @@ def _run(n_sessions: int, workers: int = 1) -> dict[str, Any]:
 
 
 def bench_web(
-    json_path: Path | str | None = None, *, console: Console | None = None, workers: int = 1
+    json_path: Path | str | None = None,
+    *,
+    console: Console | None = None,
+    workers: int = WORKERS,
 ) -> dict[str, Any]:
     """Run the benchmark, print a table, write JSON (if ``json_path``); returns the figures:
     ``page_ms_p50``, ``page_ms_p95``, ``api_ms_p95``, ``pdf_seconds`` (10,000 sessions) and
     ``baseline`` (the same with 100 sessions). ``workers``: server processes (``serve
-    --workers``; the default and the app's is 1)."""
+    --workers``). The machine's load before the run is reported beside the figures."""
     console = console or Console()
+    load_before = os.getloadavg()[0]
     baseline = _run(100, workers)
     full = _run(10_000, workers)
     keys = ("page_ms_p50", "page_ms_p95", "api_ms_p50", "api_ms_p95", "pdf_seconds")
     table = Table(
         title=f"ergotrack web: {CLIENTS} concurrent clients × {ROUNDS} rounds, "
-        f"{workers} server worker{'s' if workers > 1 else ''}, load {os.getloadavg()[0]:.2f}"
+        f"{workers} server worker{'s' if workers > 1 else ''}, load before {load_before:.2f}"
     )
     table.add_column("figure")
     table.add_column("100 sessions (baseline)", justify="right")
@@ -243,7 +251,8 @@ def bench_web(
         "sessions": full["sessions"],
         "clients": CLIENTS,
         "workers": workers,
-        "load_1min": os.getloadavg()[0],
+        "load_1min_before": load_before,
+        "load_1min_after": os.getloadavg()[0],
         "requests": full["requests"],
         "pdf_seconds_max": full["pdf_seconds_max"],
         "meets_targets": full["page_ms_p95"] < TARGET_P95_MS

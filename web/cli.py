@@ -5,7 +5,7 @@
     python -m web serve [--host 127.0.0.1] [--port 8000] [--workers 1]
     python -m web users add NAME [--role expert|admin] [--full-name TEXT] [--password-stdin]
     python -m web users list
-    python -m web bench [--json FILE] [--workers 1]
+    python -m web bench [--json FILE] [--workers 2]
 
 Settings come from the ``ERGOTRACK_*`` environment (see ``web.settings``); the database is
 upgraded to the newest schema before anything else.
@@ -171,7 +171,7 @@ def bench(
     ] = None,
     workers: Annotated[
         int, typer.Option(min=1, max=32, help="server processes the app runs as (serve --workers)")
-    ] = 1,
+    ] = 2,  # web.bench.WORKERS (not imported here: it loads the simulator)
 ) -> None:
     """Page and API latency with 10,000 sessions (baseline: 100) and PDF render time."""
     from web.bench import bench_web
