@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Awaitable, Callable, Iterator
 from typing import Annotated
 
 from fastapi import Depends, Request
@@ -26,7 +26,11 @@ def get_db(request: Request) -> Iterator[Session]:
     yield from session_scope(request.app.state.engine)
 
 
-def get_settings(request: Request) -> Settings:
+# The pure dependencies (no I/O) are ``async def``: FastAPI runs a plain ``def`` dependency in
+# its thread pool, a hand-over to another thread and back for each on every request.
+
+
+async def get_settings(request: Request) -> Settings:
     settings: Settings = request.app.state.settings
     return settings
 
@@ -47,7 +51,7 @@ def current_login(request: Request, session: SessionDep) -> Login:
 CurrentLogin = Annotated[Login, Depends(current_login)]
 
 
-def current_user(login: CurrentLogin) -> User:
+async def current_user(login: CurrentLogin) -> User:
     return login.user
 
 
@@ -75,10 +79,10 @@ async def check_csrf(request: Request, login: CurrentLogin) -> None:
 LOGGED_IN = [Depends(check_csrf)]
 
 
-def require_role(*roles: Role) -> Callable[[User], User]:
+def require_role(*roles: Role) -> Callable[[User], Awaitable[User]]:
     """A dependency that lets only ``roles`` through (403 for the others)."""
 
-    def dependency(user: CurrentUser) -> User:
+    async def dependency(user: CurrentUser) -> User:
         if user.role not in roles:
             names = " or ".join(str(r) for r in roles)
             raise Forbidden(f"this needs the {names} role; you are {user.role}")
