@@ -10,15 +10,19 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from sqlmodel import Session, col, select
 
-from tests.web.conftest import STATION, WORKER
+from tests.web.conftest import STATION, WORKER, add_user, login
 from tests.web.test_sessions_assessments import upload
 from web.analysis import service as views
 from web.analysis.drawn import Drawings
 from web.analysis.models import SessionAnalysis
+from web.app import create_app
+from web.settings import Settings
 
 
 def imported(client: TestClient, path: Path) -> dict[str, Any]:
-    sid = client.post("/api/stations", json=STATION).json()["id"]
+    made = client.post("/api/stations", json=STATION)
+    assert made.status_code == 201, made.text
+    sid = made.json()["id"]
     wid = client.post("/api/workers", json=WORKER).json()["id"]
     response = upload(client, path, sid, wid)
     assert response.status_code == 201, response.text  # type: ignore[attr-defined]
@@ -34,10 +38,23 @@ def stored_analysis(app: FastAPI, session_id: int) -> SessionAnalysis:
 def test_a_changed_analysis_is_drawn_again_whoever_changed_it(
     app: FastAPI, expert: TestClient, recording_file: Path
 ) -> None:
+    changed_behind_the_apps_back(app, expert, recording_file)
+
+
+def test_the_same_on_postgresql(postgres_url: str, tmp_path: Path, recording_file: Path) -> None:
+    settings = Settings(data_dir=tmp_path / "data", database_url=postgres_url, cookie_secure=False)
+    app = create_app(settings)
+    add_user(app, "eva")
+    changed_behind_the_apps_back(app, login(app, "eva"), recording_file)
+    app.state.engine.dispose()
+
+
+def changed_behind_the_apps_back(app: FastAPI, expert: TestClient, recording_file: Path) -> None:
+    """Draw, change the stored analysis outside the app, and see it drawn anew."""
     row = imported(expert, recording_file)
     before = expert.get(f"/api/sessions/{row['id']}/plots/scores.svg").text
     page = expert.get(f"/sessions/{row['id']}").text
-    assert before in page  # the page shows the same (kept) drawing
+    assert before.startswith("<svg") and before in page  # the page shows the kept drawing
 
     # Another server process (or any code path) changes the stored analysis: the scores become
     # constant. The drawings kept from before must not be served for it.
