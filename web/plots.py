@@ -105,13 +105,12 @@ def line_chart(
 def _finite_runs(
     px: npt.NDArray[np.float64], py: npt.NDArray[np.float64]
 ) -> list[Sequence[tuple[float, float]]]:
-    runs: list[list[tuple[float, float]]] = [[]]
-    for a, b in zip(px.tolist(), py.tolist(), strict=True):
-        if np.isfinite(a) and np.isfinite(b):
-            runs[-1].append((a, b))
-        elif runs[-1]:
-            runs.append([])
-    return [r for r in runs if len(r) > 1]
+    """The runs of consecutive points where both coordinates are finite (two points or more),
+    each as ``[(x, y), ...]``: one polyline each, so NaN breaks a line."""
+    ok = np.isfinite(px) & np.isfinite(py)
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], ok, [False]]).astype(np.int8)))
+    xy = np.stack([px, py], axis=1)
+    return [xy[a:b].tolist() for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a > 1]
 
 
 # --- skeletons -----------------------------------------------------------------------------
