@@ -2,8 +2,10 @@
 10,000 sessions in the database, against the same requests with 100 sessions (the baseline,
 measured in the same run), and the time to render a sheet's PDF.
 
-The app runs as its own process (``python -m web serve`` on a loopback port, SQLite in a
-temporary data dir); :data:`CLIENTS` threads, each logged in with its own httpx client, send
+The app runs as its own processes (``python -m web serve --workers`` :data:`WORKERS` on a
+loopback port, SQLite in a temporary data dir: the app without a fusion service, as a review
+and sheet server for several users runs it; with a rig the app is one worker, see
+``web.cli.serve``); :data:`CLIENTS` threads, each logged in with its own httpx client, send
 :data:`ROUNDS` rounds of the page and API requests. One session is a real simulated recording
 (two Kinects, 8 s), fused and analysed, with a sheet; the others are rows copied from it (same
 file, same analysis), inserted in bulk. Targets: p95 under 100 ms, PDF under 3 s.
@@ -46,6 +48,8 @@ from web.sessions.models import RecordingSession
 from web.settings import Settings
 
 CLIENTS = 8
+#: Server processes by default: one per core of the 2-core machine the targets are set for.
+WORKERS = 2
 ROUNDS = 25
 PASSWORD = "bench password 1"
 TARGET_P95_MS = 100.0
@@ -95,8 +99,8 @@ def _database(folder: Path, n_sessions: int) -> tuple[Settings, dict[str, Any]]:
 
 
 @contextmanager
-def _server(settings: Settings) -> Iterator[str]:
-    """``python -m web serve`` on a free port with ``settings``' data dir."""
+def _server(settings: Settings, workers: int = WORKERS) -> Iterator[str]:
+    """``python -m web serve --workers N`` on a free port with ``settings``' data dir."""
     import socket
 
     with socket.socket() as s:
@@ -108,8 +112,9 @@ def _server(settings: Settings) -> Iterator[str]:
     }
     env.pop("ERGOTRACK_DATABASE_URL", None)
     log = (settings.data_dir / "server.log").open("wb")
+    where = ["--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "web", "serve", "--host", "127.0.0.1", "--port", str(port)],
+        [sys.executable, "-m", "web", "serve", *where],
         env=env,
         stdout=log,
         stderr=subprocess.STDOUT,
@@ -194,10 +199,10 @@ def _pdf_seconds(url: str, ids: dict[str, Any], n: int = 3) -> list[float]:
     return out
 
 
-def _run(n_sessions: int) -> dict[str, Any]:
+def _run(n_sessions: int, workers: int = WORKERS) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="ergotrack-bench-web-") as tmp:
         settings, ids = _database(Path(tmp), n_sessions)
-        with _server(settings) as url:
+        with _server(settings, workers) as url:
             times = _load(url, ids)
             pdf = _pdf_seconds(url, ids)
     page, api = np.array(times["page"]), np.array(times["api"])
@@ -214,16 +219,24 @@ def _run(n_sessions: int) -> dict[str, Any]:
 
 
 def bench_web(
-    json_path: Path | str | None = None, *, console: Console | None = None
+    json_path: Path | str | None = None,
+    *,
+    console: Console | None = None,
+    workers: int = WORKERS,
 ) -> dict[str, Any]:
     """Run the benchmark, print a table, write JSON (if ``json_path``); returns the figures:
     ``page_ms_p50``, ``page_ms_p95``, ``api_ms_p95``, ``pdf_seconds`` (10,000 sessions) and
-    ``baseline`` (the same with 100 sessions)."""
+    ``baseline`` (the same with 100 sessions). ``workers``: server processes (``serve
+    --workers``). The machine's load before the run is reported beside the figures."""
     console = console or Console()
-    baseline = _run(100)
-    full = _run(10_000)
+    load_before = os.getloadavg()[0]
+    baseline = _run(100, workers)
+    full = _run(10_000, workers)
     keys = ("page_ms_p50", "page_ms_p95", "api_ms_p50", "api_ms_p95", "pdf_seconds")
-    table = Table(title=f"ergotrack web: {CLIENTS} concurrent clients × {ROUNDS} rounds")
+    table = Table(
+        title=f"ergotrack web: {CLIENTS} concurrent clients × {ROUNDS} rounds, "
+        f"{workers} server worker{'s' if workers > 1 else ''}, load before {load_before:.2f}"
+    )
     table.add_column("figure")
     table.add_column("100 sessions (baseline)", justify="right")
     table.add_column("10,000 sessions", justify="right")
@@ -237,6 +250,9 @@ def bench_web(
     result = {k: full[k] for k in keys} | {
         "sessions": full["sessions"],
         "clients": CLIENTS,
+        "workers": workers,
+        "load_1min_before": load_before,
+        "load_1min_after": os.getloadavg()[0],
         "requests": full["requests"],
         "pdf_seconds_max": full["pdf_seconds_max"],
         "meets_targets": full["page_ms_p95"] < TARGET_P95_MS
