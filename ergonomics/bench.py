@@ -41,7 +41,7 @@ import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -387,8 +387,9 @@ def error_split(
     truth. Frames where the source has no value stay missing, so coverage is the source's.
     """
     size = window_frames(truth.t_s, slow_s)
-    slow: dict[str, FloatArray] = {}
-    fast: dict[str, FloatArray] = {}
+    # Any: dataclasses.replace types ** by the union of every field's type.
+    slow: dict[str, Any] = {}
+    fast: dict[str, Any] = {}
     for name in ANGLE_FIELDS:
         t, s = getattr(truth, name), getattr(source, name)
         err = s - t
@@ -429,7 +430,9 @@ def agreement(
                 "best_single": clean_series(sk.timestamp_ns, *sk.single[person]),
             }
             for src, series in sources.items():
-                have = np.isfinite(np.asarray(series.positions)).all(axis=-1).any(axis=-1)
+                have = np.asarray(
+                    np.isfinite(np.asarray(series.positions)).all(axis=-1).any(axis=-1)
+                )
                 skeleton.setdefault(src, []).append(have[keep])
                 for variant, station, th in (
                     ("", None, None),

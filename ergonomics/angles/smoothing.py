@@ -22,6 +22,7 @@ value is never carried across a gap, and it is never invented.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 from scipy.ndimage import median_filter
@@ -72,6 +73,8 @@ def smooth_angles(angles: BodyAngles, window_s: float) -> BodyAngles:
     size = window_frames(angles.t_s, window_s)
     if size <= 1:
         return angles
-    return dataclasses.replace(
-        angles, **{name: running_median(getattr(angles, name), size) for name in ANGLE_FIELDS}
-    )
+    # Any: dataclasses.replace types ** by the union of every field's type.
+    smoothed: dict[str, Any] = {
+        name: running_median(getattr(angles, name), size) for name in ANGLE_FIELDS
+    }
+    return dataclasses.replace(angles, **smoothed)
