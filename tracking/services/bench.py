@@ -56,6 +56,10 @@ class ServicesResult:
     fault_recovery_s: float | None
     fused_frames_read: int
     fused_hz: float
+    #: Answers the fusion service rejected and times a sensor went offline, in the measured
+    #: windows (the killed sensor's own outage excluded).
+    rejected_answers: int
+    went_offline: int
 
 
 def _free_port() -> int:
@@ -239,6 +243,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
                             break
                     time.sleep(0.02)
                 lat += _read_latencies(client, furl, seconds / 2)
+                st2 = client.get(furl + "fusion/status").json()
         finally:
             for p in procs.values():
                 p.terminate()
@@ -248,6 +253,15 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
                 except subprocess.TimeoutExpired:
                     p.kill()
     served = sum(pushed1[s] - pushed0[s] for s in ids)
+
+    def trouble(st: dict[str, Any]) -> tuple[int, int]:
+        nodes = [n for n in st["sensors"] if n["sensor_id"] != victim]
+        return (
+            sum(sum(n["rejected"].values()) for n in nodes),
+            sum(n["went_offline"] for n in nodes),
+        )
+
+    (rej0, off0), (rej2, off2) = trouble(st0), trouble(st2)
     fused_in = sum(got1.get(s, 0) - got0.get(s, 0) for s in ids)
     sensor_cpu = [(cpu1[s] - cpu0[s]) / wall for s in ids]
     return ServicesResult(
@@ -265,6 +279,8 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         fault_recovery_s=recovery,
         fused_frames_read=len(lat),
         fused_hz=(st1["fused_frames"] - st0["fused_frames"]) / wall,
+        rejected_answers=rej2 - rej0,
+        went_offline=off2 - off0,
     )
 
 

@@ -19,7 +19,9 @@ class FrameBuffer:
         if capacity < 1:
             raise ValueError(f"capacity must be >= 1, got {capacity}")
         self._frames: deque[SensorFrame] = deque(maxlen=capacity)
-        self._changed = asyncio.Condition()
+        # One future per frame to come, shared by every waiter: a push wakes them all with one
+        # call, without a task or a lock per frame.
+        self._next: asyncio.Future[None] | None = None
         self.pushed = 0
         self.rejected = 0
 
@@ -30,12 +32,10 @@ class FrameBuffer:
             return False
         self._frames.append(frame)
         self.pushed += 1
-        asyncio.get_running_loop().create_task(self._notify())
+        waiting, self._next = self._next, None
+        if waiting is not None and not waiting.done():
+            waiting.set_result(None)
         return True
-
-    async def _notify(self) -> None:
-        async with self._changed:
-            self._changed.notify_all()
 
     @property
     def latest(self) -> SensorFrame | None:
@@ -43,23 +43,36 @@ class FrameBuffer:
 
     def since(self, frame_number: int, limit: int = 300) -> list[SensorFrame]:
         """Frames with a number above ``frame_number``, oldest first, at most ``limit``."""
-        out = [f for f in self._frames if f.frame_number > frame_number]
+        frames = self._frames
+        if not frames or frames[-1].frame_number <= frame_number:
+            return []
+        # Frame numbers increase along the buffer: walk back from the newest end only as far
+        # as needed (a poller that keeps up asks for one or two frames).
+        out = []
+        for f in reversed(frames):
+            if f.frame_number <= frame_number:
+                break
+            out.append(f)
+        out.reverse()
         return out[:limit]
 
     async def wait_newer(self, frame_number: int, timeout_s: float) -> SensorFrame | None:
         """The latest frame once its number exceeds ``frame_number``, or ``None`` after
         ``timeout_s`` seconds."""
-        latest = self.latest
-        if latest is not None and latest.frame_number > frame_number:
-            return latest
-
-        def newer() -> bool:
-            f = self.latest
-            return f is not None and f.frame_number > frame_number
-
-        try:
-            async with self._changed:
-                await asyncio.wait_for(self._changed.wait_for(newer), timeout_s)
-        except TimeoutError:
-            return None
-        return self.latest
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + timeout_s
+        while True:
+            latest = self.latest
+            if latest is not None and latest.frame_number > frame_number:
+                return latest
+            remaining = deadline - loop.time()
+            if remaining <= 0:
+                return None
+            if self._next is None:
+                self._next = loop.create_future()
+            try:
+                async with asyncio.timeout(remaining):
+                    # Shielded: one waiter timing out must not cancel the others' future.
+                    await asyncio.shield(self._next)
+            except TimeoutError:
+                return None

@@ -37,6 +37,7 @@ from fastapi import Depends, FastAPI, Header, HTTPException, Query
 from pydantic import BaseModel, Field
 
 from tracking.body import Joint, SensorFrame, TrackingState
+from tracking.conventions import NS_PER_S
 from tracking.errors import ErgotrackError
 from tracking.export.options import ExportOptions, open_exporters
 from tracking.fusion.engine import FusedFrame, FusionConfig, FusionEngine
@@ -45,6 +46,8 @@ from tracking.registration.extrinsics import Extrinsics, save_extrinsics
 from tracking.registration.monitor import MovedCameraMonitor
 from tracking.registration.pairing import ClockMode
 from tracking.registration.pipeline import RegistrationConfig, register
+from tracking.services.json_repr import FrameArrays
+from tracking.services.pacing import FusionPacer
 from tracking.services.poller import SensorPoller
 from tracking.services.sensor_app import ServiceSettings, create_sensor_app
 
@@ -170,6 +173,7 @@ class FusionSource:
         self.moved: list[str] = []
         self._subscribers: list[asyncio.Queue[SensorFrame]] = []
         self._arrived = asyncio.Event()
+        self.pacer: FusionPacer | None = None
         path = settings.extrinsics_path
         if path is not None and path.exists():
             from tracking.registration.extrinsics import load_extrinsics
@@ -185,6 +189,7 @@ class FusionSource:
         # Every sensor's view is kept so the monitor can compare the cameras' necks.
         config = dataclasses.replace(self.settings.fusion, keep_views=True)
         self.engine = FusionEngine(extrinsics.cam_to_world(), config=config)
+        self.pacer = FusionPacer(int(NS_PER_S / self.settings.rate_hz), config.align.delay_ns)
         ids = tuple(extrinsics.sensors)
         baseline = self.settings.monitor_baseline_mm
         self.monitor = (
@@ -220,13 +225,27 @@ class FusionSource:
         self._subscribers.append(queue)
         return queue
 
-    def _on_frame(self, sensor_id: str, frame: SensorFrame, t_ref: int) -> None:
+    def _on_frame(self, sensor_id: str, frame: FrameArrays, t_ref: int) -> None:
         self.frames_in += 1
-        on_ref = SensorFrame(sensor_id, frame.frame_number, t_ref, frame.bodies, frame.floor_plane)
         if self.capture is not None and not self.capture.done:
+            sf = frame.to_sensor_frame()
+            on_ref = SensorFrame(sensor_id, frame.frame_number, t_ref, sf.bodies, sf.floor_plane)
             self.capture.frames.setdefault(sensor_id, []).append(on_ref)
-        if self.engine is not None:
-            self.engine.push(on_ref)
+        engine, pacer = self.engine, self.pacer
+        if engine is not None and pacer is not None:
+            # Arrays straight into the engine: no Body per body on the way.
+            engine.push_arrays(
+                sensor_id,
+                frame.frame_number,
+                t_ref,
+                frame.tracking_id,
+                frame.positions,
+                frame.states,
+                frame.orientations,
+                frame.confidence,
+            )
+            if sensor_id in engine.sensor_ids:
+                pacer.observe(sensor_id, t_ref - engine.config.align.latency_ns)
             self._arrived.set()
 
     async def run(self, push: Callable[[SensorFrame], object]) -> None:
@@ -250,20 +269,20 @@ class FusionSource:
                     exporter.close()
 
     async def _fuse_loop(self, push: Callable[[SensorFrame], object]) -> None:
-        # Fuse as soon as new data moves the live instant on by most of a period: waiting for
-        # a fixed tick would add up to a period of latency.
-        min_step = int(0.8e9 / self.settings.rate_hz)
-        last = -(2**62)
+        # Each instant is fused the moment it is due (:mod:`~tracking.services.pacing`): when
+        # the last live sensor's frame after it arrives, or when the delay has passed. A fixed
+        # timer would add up to a period of latency on top of the delay.
         while True:
-            await self._arrived.wait()
             self._arrived.clear()
-            engine = self.engine
-            if engine is None:
+            engine, pacer = self.engine, self.pacer
+            t, wake = (None, None) if pacer is None else pacer.due(time.time_ns())
+            if t is None or engine is None or pacer is None:
+                timeout = None if wake is None else max(0.0, (wake - time.time_ns()) / NS_PER_S)
+                with contextlib.suppress(TimeoutError):
+                    async with asyncio.timeout(timeout):
+                        await self._arrived.wait()
                 continue
-            t = engine.live_instant()
-            if t is None or t - last < min_step:
-                continue
-            last = t
+            pacer.fused(t)
             fused = engine.fuse(t)
             self._watch(fused)
             frame = fused.to_sensor_frame()

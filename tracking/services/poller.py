@@ -2,18 +2,26 @@
 service's input side; the paper's sections 4.2 and 4.2.4).
 
 One task per sensor: it reads the service description, estimates the node's clock offset
-from NTP-style round trips on ``/clock`` (and again every ``resync_s``), then long-polls
-``/frames?since=N&wait=S`` (every frame since the last) over a keep-alive connection. A node
-that stops answering is marked offline at once and retried every ``retry_s``; a slow node
-stalls nobody else. Answers that are malformed, oversized or out of order are rejected,
-counted and logged, never passed on; a clock jump triggers a new offset estimate.
+from NTP-style round trips on ``/clock`` (and again every ``resync_s``, beside the frames),
+then reads ``/frames?since=N&stream=S``: every frame since the last, then each new one as it
+is captured, one JSON line each, for ``stream_s`` seconds a request over a keep-alive
+connection; a service that answers with a plain list instead (no streams) is long-polled
+with ``wait`` as before. A node that stops answering (no line, not even the service's
+heartbeat, for ``timeout_s``) is marked offline at once and retried every ``retry_s``; a slow
+node stalls nobody else. Answers or lines that are malformed, oversized or out of order are
+rejected, counted and logged, never passed on; a clock jump triggers a new offset estimate.
+
+Frames reach ``on_frame`` as :class:`~tracking.services.json_repr.FrameArrays` (the fusion
+engine takes arrays; a :class:`~tracking.body.Body` per body would cost more than fusing).
 """
 
 from __future__ import annotations
 
 import asyncio
+import importlib.util
 import json
 import logging
+import sys
 import time
 from collections import Counter, deque
 from collections.abc import Callable
@@ -22,13 +30,20 @@ from typing import Any
 
 import httpx
 
-from tracking.body import SensorFrame
 from tracking.conventions import KINECT2_PERIOD_NS, NS_PER_S
 from tracking.errors import ValidationError
-from tracking.services.json_repr import frame_from_json
+from tracking.services.json_repr import FrameArrays, frame_arrays_from_json
+from tracking.services.sensor_app import NDJSON
 from tracking.sync import OffsetSample, best_offset, ntp_sample
 
 log = logging.getLogger(__name__)
+
+# httpcore tries ``import sniffio`` for every lock it makes, several per request; without
+# sniffio installed, each failed import searches the whole module path again (a tenth of the
+# poller's time in a profile). Recording the absence once makes it fail at once; httpcore
+# then assumes asyncio, which is what runs here.
+if "sniffio" not in sys.modules and importlib.util.find_spec("sniffio") is None:
+    sys.modules["sniffio"] = None  # type: ignore[assignment]
 
 #: A frame whose timestamp disagrees with its frame number by more than this is a clock jump.
 CLOCK_JUMP_NS = 250_000_000
@@ -84,7 +99,7 @@ class NodeStatus:
 
 
 #: ``on_frame(sensor_id, frame, reference_timestamp_ns)`` receives every accepted frame.
-FrameHandler = Callable[[str, SensorFrame, int], object]
+FrameHandler = Callable[[str, FrameArrays, int], object]
 
 
 class SensorPoller:
@@ -102,6 +117,7 @@ class SensorPoller:
         resync_s: float = 5.0,
         max_bytes: int = 1_000_000,
         clock_samples: int = 5,
+        stream_s: float = 5.0,
     ) -> None:
         if not urls:
             raise ValidationError("no sensor URLs given")
@@ -117,9 +133,15 @@ class SensorPoller:
         self.resync_s = resync_s
         self.max_bytes = max_bytes
         self.clock_samples = clock_samples
+        self.stream_s = stream_s
+        self._resyncs: dict[str, asyncio.Task[None]] = {}
 
     async def run(self) -> None:
-        await asyncio.gather(*(self._node(n) for n in self.nodes.values()))
+        try:
+            await asyncio.gather(*(self._node(n) for n in self.nodes.values()))
+        finally:
+            for task in self._resyncs.values():
+                task.cancel()
 
     async def _get(self, node: NodeStatus, path: str, **params: Any) -> httpx.Response:
         timeout = self.timeout_s + float(params.get("wait", 0))
@@ -169,16 +191,13 @@ class SensorPoller:
                     synced = time.monotonic()
                 await self._poll_once(node)
                 if time.monotonic() - synced > self.resync_s:
-                    await self.sync_clock(node)
+                    # Beside the frames: a resync on the frames' path would hold them up.
+                    self._resync_beside(node)
                     synced = time.monotonic()
             except asyncio.CancelledError:
                 raise
             except _Rejected as exc:
-                node.rejected[exc.reason] += 1
-                node.last_error = f"{exc.reason}: {exc.detail}"
-                log.warning("%s: rejected answer (%s)", node.url, node.last_error)
-                if exc.reason == "clock_jump":
-                    await self._safe_resync(node)
+                await self._rejected(node, exc)
             except (httpx.HTTPError, OSError, ValueError, KeyError, TypeError) as exc:
                 node.errors += 1
                 node.last_error = f"{type(exc).__name__}: {exc}"
@@ -188,29 +207,87 @@ class SensorPoller:
                     log.warning("%s is offline (%s)", node.url, node.last_error)
                 await asyncio.sleep(self.retry_s)
 
+    async def _rejected(self, node: NodeStatus, exc: _Rejected) -> None:
+        node.rejected[exc.reason] += 1
+        node.last_error = f"{exc.reason}: {exc.detail}"
+        log.warning("%s: rejected answer (%s)", node.url, node.last_error)
+        if exc.reason == "clock_jump":
+            await self._safe_resync(node)
+
     async def _safe_resync(self, node: NodeStatus) -> None:
         try:
             await self.sync_clock(node)
-        except (httpx.HTTPError, OSError, ValueError, KeyError) as exc:
+        except (httpx.HTTPError, OSError, ValueError, KeyError, _Rejected) as exc:
             node.last_error = f"resync failed: {exc}"
+
+    def _resync_beside(self, node: NodeStatus) -> None:
+        running = self._resyncs.get(node.url)
+        if running is None or running.done():
+            self._resyncs[node.url] = asyncio.get_running_loop().create_task(
+                self._safe_resync(node)
+            )
 
     async def _poll_once(self, node: NodeStatus) -> None:
         # Every frame since the last one, not just the latest: two frames arriving between
         # polls must both be fused.
-        r = await self._get(
-            node, "frames", since=node.last_frame_number, wait=self.wait_s, limit=30
-        )
-        if r.status_code in (204, 304, 404):
-            return
-        data = _json(r)
+        params: dict[str, Any] = {"since": node.last_frame_number, "limit": 30}
+        if self.stream_s > 0:
+            params["stream"] = self.stream_s
+        else:
+            params["wait"] = self.wait_s
+        # The read timeout bounds the silence between two reads: a streaming service sends a
+        # line (a frame or its heartbeat) every 0.2 s at most.
+        timeout = httpx.Timeout(self.timeout_s + self.wait_s, read=self.timeout_s + self.wait_s)
+        async with self.client.stream(
+            "GET", node.url + "frames", params=params, timeout=timeout
+        ) as response:
+            if response.status_code in (204, 304, 404):
+                return
+            if response.status_code != 200:
+                raise _Rejected("http_error", f"status {response.status_code}")
+            if response.headers.get("content-type", "").startswith(NDJSON):
+                await self._read_lines(node, response)
+                return
+            declared = response.headers.get("content-length")
+            if declared is not None and int(declared) > self.max_bytes:
+                raise _Rejected("oversized", f"{declared} bytes announced")
+            body = bytearray()
+            async for chunk in response.aiter_bytes():
+                body += chunk
+                if len(body) > self.max_bytes:
+                    raise _Rejected("oversized", f"more than {self.max_bytes} bytes")
+        data = _loads(bytes(body))
         if not isinstance(data, list):
             raise _Rejected("malformed", f"expected a list of frames, got {type(data).__name__}")
         for item in data:
             self._accept(node, item)
 
+    async def _read_lines(self, node: NodeStatus, response: httpx.Response) -> None:
+        """Take every frame line of a stream as it comes; a bad line is rejected and counted
+        and the next one read (the lines keep their framing); an oversized one ends the
+        stream (what follows it cannot be trusted)."""
+        pending = bytearray()
+        async for chunk in response.aiter_bytes():
+            pending += chunk
+            start = 0
+            while (end := pending.find(b"\n", start)) >= 0:
+                line = bytes(pending[start:end])
+                start = end + 1
+                if not line:
+                    continue  # the service's heartbeat
+                if len(line) > self.max_bytes:
+                    raise _Rejected("oversized", f"a line of {len(line)} bytes")
+                try:
+                    self._accept(node, _loads(line))
+                except _Rejected as exc:
+                    await self._rejected(node, exc)
+            del pending[:start]
+            if len(pending) > self.max_bytes:
+                raise _Rejected("oversized", f"a line of more than {self.max_bytes} bytes")
+
     def _accept(self, node: NodeStatus, item: Any) -> None:
         try:
-            frame = frame_from_json(item)
+            frame = frame_arrays_from_json(item)
         except (ValidationError, ValueError) as exc:
             raise _Rejected("malformed", str(exc)) from None
         if frame.sensor_id != node.sensor_id:
@@ -244,10 +321,14 @@ class _Rejected(Exception):
         self.detail = detail
 
 
+def _loads(content: bytes) -> Any:
+    try:
+        return json.loads(content)
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise _Rejected("malformed", f"not JSON ({exc})") from None
+
+
 def _json(response: httpx.Response) -> Any:
     if response.status_code != 200:
         raise _Rejected("http_error", f"status {response.status_code}")
-    try:
-        return json.loads(response.content)
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise _Rejected("malformed", f"not JSON ({exc})") from None
+    return _loads(response.content)

@@ -10,6 +10,9 @@ written as N-Triples, the fast subset of Turtle, or prefixed with ``?pretty=true
                                    for a frame newer than N; ``ETag`` = frame number
 ``/frames?since=N&wait=S``         every buffered frame after N (catching up), oldest first,
                                    waiting up to S s for one
+``/frames?since=N&stream=S``       the same, then every new frame as it is captured, for S s:
+                                   ``application/x-ndjson``, one JSON frame a line; an empty
+                                   line after 0.2 s without a frame says the service is alive
 ``/bodies``, ``/bodies/{id}``      the bodies of the latest frame and their status
 ``/floor``                         the latest floor plane
 ``/clock``                         receive and send instants on the service clock (NTP-style)
@@ -33,7 +36,7 @@ from typing import Annotated, Any
 
 import numpy as np
 from fastapi import Depends, FastAPI, Header, HTTPException, Query, Request, Response
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, StreamingResponse
 from pydantic import BaseModel, Field
 
 from tracking.body import JOINT_NAMES, SensorFrame
@@ -43,7 +46,12 @@ from tracking.services.sources import FrameSource
 from tracking.services.turtle_repr import frame_graph
 
 TURTLE = "text/turtle; charset=utf-8"
+NDJSON = "application/x-ndjson"
 MAX_WAIT_S = 5.0
+#: Longest a ``stream`` request stays open (a server shutting down waits for open streams).
+MAX_STREAM_S = 10.0
+#: A stream without a frame for this long gets an empty line (the service is alive).
+HEARTBEAT_S = 0.2
 
 
 @dataclass(frozen=True)
@@ -128,11 +136,12 @@ def create_sensor_app(source: FrameSource, settings: ServiceSettings | None = No
     def authorised(authorization: str | None) -> bool:
         return settings.token is not None and authorization == f"Bearer {settings.token}"
 
-    def require_read(authorization: Annotated[str | None, Header()] = None) -> None:
+    # Dependencies are ``async``: a plain ``def`` one costs a worker-thread hop per request.
+    async def require_read(authorization: Annotated[str | None, Header()] = None) -> None:
         if not settings.open_read and not authorised(authorization):
             raise HTTPException(401, "reading this service needs 'Authorization: Bearer <token>'")
 
-    def require_control(authorization: Annotated[str | None, Header()] = None) -> None:
+    async def require_control(authorization: Annotated[str | None, Header()] = None) -> None:
         if settings.token is None:
             raise HTTPException(403, "control is disabled: the service was started without a token")
         if not authorised(authorization):
@@ -241,12 +250,42 @@ def create_sensor_app(source: FrameSource, settings: ServiceSettings | None = No
         since: Annotated[int, Query(description="frames after this frame number")] = -1,
         limit: Annotated[int, Query(ge=1, le=1000)] = 300,
         wait: Annotated[float, Query(ge=0, le=MAX_WAIT_S)] = 0.0,
+        stream: Annotated[
+            float, Query(ge=0, le=MAX_STREAM_S, description="stream new frames for S seconds")
+        ] = 0.0,
         fmt: Annotated[str | None, Query(alias="format")] = None,
         pretty: bool = False,
     ) -> Response:
+        if stream > 0:
+            if _wants_turtle(request, fmt):
+                raise HTTPException(406, "streams are JSON lines only: drop format=turtle")
+            return StreamingResponse(
+                stream_since(since, limit, stream, base(request)), media_type=NDJSON
+            )
         if wait > 0:
             await service.buffer.wait_newer(since, wait)
         return render(request, fmt, service.buffer.since(since, limit), one=False, pretty=pretty)
+
+    async def stream_since(
+        since: int, limit: int, seconds: float, base_url: str
+    ) -> AsyncIterator[bytes]:
+        """Every frame after ``since`` as a JSON line, as each is captured, for ``seconds``.
+
+        One request carries every frame of the stream: a poller pays for a request every few
+        seconds, not for every frame (a request costs far more than a frame's bytes)."""
+        loop = asyncio.get_running_loop()
+        end = loop.time() + seconds
+        last = since
+        while True:
+            frames = service.buffer.since(last, limit)
+            if frames:
+                last = frames[-1].frame_number
+                yield b"".join(encode(f, "json", base_url) + b"\n" for f in frames)
+            remaining = end - loop.time()
+            if remaining <= 0:
+                return
+            if await service.buffer.wait_newer(last, min(HEARTBEAT_S, remaining)) is None:
+                yield b"\n"
 
     def latest_or_404() -> SensorFrame:
         frame = service.buffer.latest

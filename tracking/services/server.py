@@ -14,6 +14,10 @@ from fastapi import FastAPI
 
 from tracking.errors import ErgotrackError
 
+#: Seconds a stopping server waits for open responses (streams last up to 10 s) before it
+#: cancels them.
+GRACEFUL_S = 2
+
 
 class PortInUseError(ErgotrackError):
     """The port is taken by another program."""
@@ -36,7 +40,30 @@ def check_port_free(host: str, port: int) -> None:
 def serve(app: FastAPI, host: str, port: int) -> None:
     """Serve ``app`` in the foreground until interrupted."""
     check_port_free(host, port)
-    uvicorn.run(app, host=host, port=port, log_level="warning")
+    import os
+
+    prof_dir = os.environ.get("ERGOTRACK_PROFILE")
+    if prof_dir:
+        import cProfile
+        import signal
+
+        def _exit(signum: int, frame: object) -> None:
+            raise SystemExit(0)
+
+        signal.signal(signal.SIGTERM, _exit)  # uvicorn re-raises SIGTERM once it has stopped
+        prof = cProfile.Profile()
+        prof.enable()
+        try:
+            uvicorn.run(
+                app, host=host, port=port, log_level="warning", timeout_graceful_shutdown=GRACEFUL_S
+            )
+        finally:
+            prof.disable()
+            prof.dump_stats(f"{prof_dir}/{port}-{os.getpid()}.prof")
+        return
+    uvicorn.run(
+        app, host=host, port=port, log_level="warning", timeout_graceful_shutdown=GRACEFUL_S
+    )
 
 
 class BackgroundServer:
@@ -45,7 +72,14 @@ class BackgroundServer:
     def __init__(self, app: FastAPI, host: str = "127.0.0.1", port: int = 0) -> None:
         check_port_free(host, port)
         self._server = uvicorn.Server(
-            uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="on")
+            uvicorn.Config(
+                app,
+                host=host,
+                port=port,
+                log_level="warning",
+                lifespan="on",
+                timeout_graceful_shutdown=GRACEFUL_S,
+            )
         )
         self._thread = threading.Thread(target=self._server.run, daemon=True)
         self.host = host

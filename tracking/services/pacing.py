@@ -1,0 +1,102 @@
+"""When the fusion service fuses: the live fused instants and the moment each is due.
+
+A fused instant ``t`` interpolates every sensor between its frames before and after ``t``, so
+it can be fused as soon as every live sensor has a frame at or after ``t``; a sensor that is
+late (a dropped frame, a slow node) is waited for until the interpolation delay has passed
+(``t + delay_ns`` on the reference clock), then ``t`` is fused without its frame after ``t``.
+
+The instants lie on a grid one period apart whose phase follows the cameras' phases: unsynced
+cameras capture at their own phases within a period, and the wait for the last of them is
+shortest right after the widest gap between two cameras' phases, so the grid sits just
+before the capture phase that follows that gap (``margin_ns`` earlier, for timestamp jitter).
+With every camera in phase the fused frame is due as soon as the last camera's frame arrives.
+"""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+from tracking.conventions import NS_PER_MS, NS_PER_S
+
+
+class FusionPacer:
+    """Picks the fused instants (reference clock, ns) from the frames' reference timestamps.
+
+    Feed :meth:`observe` with every frame pushed into the engine, ask :meth:`due` what to
+    fuse now (or when to ask again), and tell :meth:`fused` what was fused.
+    """
+
+    def __init__(
+        self,
+        period_ns: int,
+        delay_ns: int,
+        *,
+        margin_ns: int = 2 * NS_PER_MS,
+        rephase_ns: int = NS_PER_S,
+    ) -> None:
+        if period_ns <= 0 or delay_ns < 0:
+            raise ValueError(f"period_ns must be > 0 and delay_ns >= 0: {period_ns}, {delay_ns}")
+        self.period_ns = int(period_ns)
+        self.delay_ns = int(delay_ns)
+        self.margin_ns = int(margin_ns)
+        self.rephase_ns = int(rephase_ns)
+        self.newest: dict[str, int] = {}
+        self.last: int | None = None
+        self.phase_ns: int | None = None
+        self._phased_at: int | None = None
+
+    def observe(self, sensor_id: str, t_ref_ns: int) -> None:
+        """A frame of ``sensor_id`` captured at ``t_ref_ns`` (reference clock) has arrived."""
+        if t_ref_ns > self.newest.get(sensor_id, -(2**62)):
+            self.newest[sensor_id] = int(t_ref_ns)
+
+    def live(self) -> list[int]:
+        """The newest timestamps of the sensors waited for: those at most one period plus
+        the delay behind the newest sensor (a dead or slow one is not waited for)."""
+        if not self.newest:
+            return []
+        top = max(self.newest.values())
+        return [n for n in self.newest.values() if n >= top - self.delay_ns - self.period_ns]
+
+    def _phase(self, live: list[int]) -> int:
+        """The grid's phase: just before the capture phase that follows the widest gap."""
+        p = self.period_ns
+        residues = sorted(n % p for n in live)
+        gaps = [b - a for a, b in pairwise(residues)]
+        gaps.append(residues[0] + p - residues[-1])
+        widest = max(range(len(gaps)), key=gaps.__getitem__)
+        after = residues[(widest + 1) % len(residues)]
+        return (after - self.margin_ns) % p
+
+    def _grid_floor(self, t: int) -> int:
+        """The latest grid instant at or before ``t``."""
+        assert self.phase_ns is not None
+        return t - (t - self.phase_ns) % self.period_ns
+
+    def due(self, now_ns: int) -> tuple[int | None, int | None]:
+        """``(instant, None)``: fuse ``instant`` now; ``(None, wake_ns)``: nothing is due
+        before ``wake_ns`` (reference clock) unless a frame arrives; ``(None, None)``: no
+        frames yet. Instants whose delay has long passed are skipped, not fused late."""
+        live = self.live()
+        if not live:
+            return None, None
+        top = max(live)
+        if self._phased_at is None or top - self._phased_at >= self.rephase_ns:
+            self.phase_ns = self._phase(live)
+            self._phased_at = top
+        p = self.period_ns
+        # The first instant not fused yet: half a period after the last at least (a new
+        # phase may move the grid by less than a period).
+        floor = top - self.delay_ns - p if self.last is None else self.last + p // 2
+        first = self._grid_floor(floor) + p
+        # Every live sensor has a frame at or after this instant: fuse the newest such.
+        ready = self._grid_floor(min(live))
+        # The delay has passed for this one: fuse it even without every sensor's frame.
+        overdue = self._grid_floor(max(now_ns, top) - self.delay_ns)
+        instant = max(ready, overdue)
+        if instant >= first:
+            return instant, None
+        return None, first + self.delay_ns
+
+    def fused(self, instant_ns: int) -> None:
+        self.last = int(instant_ns)
