@@ -60,6 +60,15 @@ class ServicesResult:
     #: windows (the killed sensor's own outage excluded).
     rejected_answers: int
     went_offline: int
+    #: The fusion service's own account of the first window's last 300 fused frames (ms):
+    #: ``due``, instant to fusing (waiting for every camera's frame after the instant, their
+    #: transport, queueing), ``service``, fusing and publishing one frame; and the share of
+    #: frames fused at the delay's deadline rather than with every camera's frame.
+    due_ms_p50: float
+    due_ms_p99: float
+    service_ms_p50: float
+    service_ms_p99: float
+    at_deadline_share: float
 
 
 def _free_port() -> int:
@@ -262,6 +271,9 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         )
 
     (rej0, off0), (rej2, off2) = trouble(st0), trouble(st2)
+    timing0, timing = st0["timing"], st1["timing"]
+    paced0 = timing0["when_ready"] + timing0["at_deadline"]
+    paced = timing["when_ready"] + timing["at_deadline"]
     fused_in = sum(got1.get(s, 0) - got0.get(s, 0) for s in ids)
     sensor_cpu = [(cpu1[s] - cpu0[s]) / wall for s in ids]
     return ServicesResult(
@@ -281,6 +293,11 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         fused_hz=(st1["fused_frames"] - st0["fused_frames"]) / wall,
         rejected_answers=rej2 - rej0,
         went_offline=off2 - off0,
+        due_ms_p50=timing["due_ms_p50"],
+        due_ms_p99=timing["due_ms_p99"],
+        service_ms_p50=timing["service_ms_p50"],
+        service_ms_p99=timing["service_ms_p99"],
+        at_deadline_share=(timing["at_deadline"] - timing0["at_deadline"]) / max(1, paced - paced0),
     )
 
 

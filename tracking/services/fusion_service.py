@@ -26,6 +26,7 @@ import asyncio
 import contextlib
 import dataclasses
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -174,6 +175,8 @@ class FusionSource:
         self._subscribers: list[asyncio.Queue[SensorFrame]] = []
         self._arrived = asyncio.Event()
         self.pacer: FusionPacer | None = None
+        #: (instant to fusing, fusing to readable) ns of the last fused frames.
+        self._timing: deque[tuple[int, int]] = deque(maxlen=300)
         path = settings.extrinsics_path
         if path is not None and path.exists():
             from tracking.registration.extrinsics import load_extrinsics
@@ -282,6 +285,7 @@ class FusionSource:
                     async with asyncio.timeout(timeout):
                         await self._arrived.wait()
                 continue
+            start = time.time_ns()
             pacer.fused(t)
             fused = engine.fuse(t)
             self._watch(fused)
@@ -292,6 +296,7 @@ class FusionSource:
                 if q.full():
                     q.get_nowait()
                 q.put_nowait(frame)
+            self._timing.append((start - t, time.time_ns() - start))
 
     async def register(self, seconds: float) -> None:
         """Capture ``seconds`` of walking, then register (in a worker thread)."""
@@ -323,7 +328,27 @@ class FusionSource:
             "fused_frames": self.fused_frames,
             "camera_moved": list(self.moved),
             "issues": [] if engine is None else engine.issues.to_list(),
+            "timing": self.timing(),
         }
+
+    def timing(self) -> dict[str, Any]:
+        """Where the latency of the last 300 fused frames went (ms, median and 99th
+        percentile): ``due``, from the instant a frame represents to its fusing starting (the
+        wait for the sensors' frames after it, their transport, and any queueing in this
+        process); ``service``, fusing and publishing it (this process's own cost per frame).
+        ``when_ready`` / ``at_deadline``: frames fused once every live sensor had a frame
+        after the instant, or when the delay ran out without one."""
+        pacer = self.pacer
+        out: dict[str, Any] = {
+            "when_ready": 0 if pacer is None else pacer.when_ready,
+            "at_deadline": 0 if pacer is None else pacer.at_deadline,
+        }
+        if self._timing:
+            a = np.array(self._timing, dtype=np.float64) / 1e6
+            for k, name in enumerate(("due", "service")):
+                p50, p99 = np.percentile(a[:, k], [50, 99])
+                out[f"{name}_ms_p50"], out[f"{name}_ms_p99"] = round(p50, 3), round(p99, 3)
+        return out
 
 
 class Anchor(BaseModel):
@@ -358,7 +383,7 @@ def create_fusion_app(
     tasks: set[asyncio.Task[None]] = set()
 
     @app.get("/fusion/status")
-    def status() -> dict[str, Any]:
+    async def status() -> dict[str, Any]:
         return source.status()
 
     @app.post("/registration/start", dependencies=control)

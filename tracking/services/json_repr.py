@@ -197,7 +197,7 @@ def frame_arrays_from_json(data: Any) -> FrameArrays:
             hands[i, 1] = _hand(b.get("hand_right", "Unknown"), f"bodies[{i}].hand_right")
         if len(set(ids)) != n:
             raise ValidationError(f"bodies: tracking ids must be distinct, got {ids}")
-        if n and not (np.isin(states, (0, 1, 2)).all()):
+        if n and not ((states == 0) | (states == 1) | (states == 2)).all():
             raise ValidationError(
                 f"states: tracking states are 0, 1 or 2, got {sorted(set(states.ravel().tolist()))}"
             )

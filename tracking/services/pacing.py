@@ -44,6 +44,9 @@ class FusionPacer:
         self.last: int | None = None
         self.phase_ns: int | None = None
         self._phased_at: int | None = None
+        #: Instants fused once every live sensor had a frame after them / at their deadline.
+        self.when_ready = 0
+        self.at_deadline = 0
 
     def observe(self, sensor_id: str, t_ref_ns: int) -> None:
         """A frame of ``sensor_id`` captured at ``t_ref_ns`` (reference clock) has arrived."""
@@ -95,6 +98,10 @@ class FusionPacer:
         overdue = self._grid_floor(max(now_ns, top) - self.delay_ns)
         instant = max(ready, overdue)
         if instant >= first:
+            if ready >= overdue:
+                self.when_ready += 1
+            else:
+                self.at_deadline += 1
             return instant, None
         return None, first + self.delay_ns
 

@@ -177,14 +177,20 @@ class SensorPoller:
             try:
                 if node.sensor_id is None or not node.online:
                     desc = _json(await self._get(node, ""))
+                    if not isinstance(desc, dict):
+                        raise _Rejected("malformed", "the service description is not an object")
                     sid = desc.get("sensor_id")
                     if not isinstance(sid, str) or not sid:
                         raise _Rejected("malformed", "service description lacks sensor_id")
                     if node.sensor_id not in (None, sid):
                         log.warning("%s now serves %s instead of %s", node.url, sid, node.sensor_id)
                     node.sensor_id = sid
-                    # A service that comes back may have restarted its frame counter.
-                    node.last_frame_number, node.last_timestamp_ns = -1, None
+                    # A service that comes back may have restarted its frame counter; reading
+                    # starts at its latest frame (its older ones are too late to fuse).
+                    clock = desc.get("clock")
+                    latest = clock.get("latest_frame_number") if isinstance(clock, dict) else None
+                    start = latest - 1 if isinstance(latest, int) and latest > 0 else -1
+                    node.last_frame_number, node.last_timestamp_ns = start, None
                     node.recent_ns.clear()
                     await self.sync_clock(node)
                     node.online = True

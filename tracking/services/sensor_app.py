@@ -210,6 +210,7 @@ def create_sensor_app(source: FrameSource, settings: ServiceSettings | None = No
                 "source": type(source).__name__,
                 "now_ns": source.clock(),
                 "latest_frame_ns": None if latest is None else latest.timestamp_ns,
+                "latest_frame_number": None if latest is None else latest.frame_number,
             },
             "links": {
                 k: f"{base(request)}{v}"

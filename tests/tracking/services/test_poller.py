@@ -12,12 +12,13 @@ from typing import Any
 import httpx
 import pytest
 from fastapi import FastAPI, Response
+from fastapi.responses import StreamingResponse
 
 from tests.conftest import shared_data
 from tracking.body import SensorFrame
-from tracking.services.json_repr import frame_to_json
+from tracking.services.json_repr import FrameArrays, frame_to_json
 from tracking.services.poller import SensorPoller
-from tracking.services.sensor_app import create_sensor_app
+from tracking.services.sensor_app import NDJSON, create_sensor_app
 from tracking.services.server import BackgroundServer
 from tracking.services.sources import ReplaySource
 from tracking.sources import read_ntu
@@ -56,10 +57,44 @@ def good_frame(sensor_id: str, n: int, t_ns: int) -> Response:
     return Response(json.dumps([frame_to_json(frame)]), media_type="application/json")
 
 
+def streaming_app(sensor_id: str, lines: Callable[[int], list[bytes]]) -> FastAPI:
+    """A real HTTP service that streams JSON lines, the ``lines(n)`` of its n-th stream."""
+    app = FastAPI()
+    calls = {"n": 0}
+
+    @app.get("/")
+    def describe() -> dict[str, Any]:
+        return {"sensor_id": sensor_id}
+
+    @app.get("/clock")
+    def clock() -> dict[str, int]:
+        now = time.time_ns()
+        return {"receive_ns": now, "send_ns": now}
+
+    @app.get("/frames")
+    async def since(stream: float = 0) -> Response:
+        assert stream > 0, "the poller asks for streams"
+        calls["n"] += 1
+
+        async def body() -> Any:
+            for line in lines(calls["n"]):
+                await asyncio.sleep(0.02)
+                yield line + b"\n"
+
+        return StreamingResponse(body(), media_type=NDJSON)
+
+    return app
+
+
+def frame_line(sensor_id: str, n: int, t_ns: int) -> bytes:
+    frame = SensorFrame(sensor_id=sensor_id, frame_number=n, timestamp_ns=t_ns)
+    return json.dumps(frame_to_json(frame)).encode()
+
+
 async def poll_for(
     urls: list[str], seconds: float, **kw: Any
-) -> tuple[SensorPoller, list[tuple[str, SensorFrame, int]]]:
-    got: list[tuple[str, SensorFrame, int]] = []
+) -> tuple[SensorPoller, list[tuple[str, FrameArrays, int]]]:
+    got: list[tuple[str, FrameArrays, int]] = []
     async with httpx.AsyncClient() as client:
         poller = SensorPoller(urls, lambda s, f, t: got.append((s, f, t)), client=client, **kw)
         task = asyncio.create_task(poller.run())
@@ -197,3 +232,52 @@ def test_bad_configuration() -> None:
         asyncio.run(make([]))
     with pytest.raises(ValidationError, match="repeat"):
         asyncio.run(make(["http://a:1/", "http://a:1"]))
+
+
+def test_misbehaving_streams_are_rejected_line_by_line() -> None:
+    t0 = time.time_ns()
+
+    def mixed(n: int) -> list[bytes]:
+        # Per stream: a good frame, a broken line, another good one, one from the past.
+        k = 3 * n
+        return [
+            frame_line("mixed", k, t0 + k * 33_333_333),
+            b"{not json",
+            b"",  # a heartbeat is no frame and no error
+            frame_line("mixed", k + 1, t0 + (k + 1) * 33_333_333),
+            frame_line("mixed", k - 5, t0),
+        ]
+
+    def big(n: int) -> list[bytes]:
+        return [frame_line("big", n, t0 + n * 33_333_333), b"[" + b"0," * 600_000 + b"0]"]
+
+    def jumping(n: int) -> list[bytes]:
+        return [
+            frame_line("jump", k, t0 + k * 33_333_333 + (5_000_000_000 if k > 10 else 0))
+            for k in range(4 * n, 4 * n + 4)
+        ]
+
+    apps = [
+        streaming_app("mixed", mixed),
+        streaming_app("big", big),
+        streaming_app("jump", jumping),
+        replay_app(),
+    ]
+    servers = [BackgroundServer(a).start() for a in apps]
+    try:
+        poller, got = asyncio.run(poll_for([s.url for s in servers], 2.0))
+    finally:
+        for s in servers:
+            s.stop()
+    nodes = {n.url: n for n in poller.nodes.values()}
+    mixed_node, big_node, jump, healthy = (nodes[s.url] for s in servers)
+    assert mixed_node.rejected["malformed"] > 3 and mixed_node.rejected["out_of_order"] > 3
+    assert mixed_node.frames > 6
+    assert big_node.rejected["oversized"] > 3 and big_node.frames > 3
+    assert jump.rejected["clock_jump"] == 1 and jump.frames > 10
+    assert all(n.online for n in (mixed_node, big_node, jump))
+    assert healthy.frames >= 45
+    # Every frame passed on has increasing numbers per sensor.
+    for sid in ("mixed", "big", "jump"):
+        numbers = [f.frame_number for s, f, _ in got if s == sid]
+        assert numbers == sorted(set(numbers)), sid

@@ -11,6 +11,7 @@ from rdflib import Graph
 from tracking.body import Body, HandState, Joint, SensorFrame
 from tracking.errors import ValidationError
 from tracking.services import frame_from_json, frame_from_turtle, frame_to_json, frame_to_turtle
+from tracking.services.json_repr import frame_arrays_from_json
 
 BASE = "http://127.0.0.1:8101/"
 
@@ -128,3 +129,49 @@ def test_bad_turtle_says_what_is_wrong() -> None:
     broken = "\n".join(line for line in text.splitlines() if "et:jointIndex 7 " not in line)
     with pytest.raises(ValidationError):
         frame_from_turtle(broken)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10_000), st.integers(0, 3))
+def test_json_straight_to_arrays_reads_the_same_frame(seed: int, n_bodies: int) -> None:
+    data = json.loads(json.dumps(frame_to_json(make_frame(seed, n_bodies))))
+    arrays = frame_arrays_from_json(data)
+    assert arrays.positions.shape == (n_bodies, 25, 3)
+    assert arrays.states.dtype == np.uint8 and arrays.tracking_id.dtype == np.uint64
+    assert_same(arrays.to_sensor_frame(), frame_from_json(data))
+
+
+@pytest.mark.parametrize(
+    ("mutate", "message"),
+    [
+        (lambda d: d.pop("timestamp_ns"), "lacks the field 'timestamp_ns'"),
+        (
+            lambda d: d["bodies"][0].update(positions=[[0, 0, 0]] * 24),
+            r"positions: expected a list of 25",
+        ),
+        (
+            lambda d: d["bodies"][0]["positions"].__setitem__(3, [0, 0]),
+            r"positions: expected 25 rows of 3 numbers",
+        ),
+        (
+            lambda d: d["bodies"][0]["orientations"].__setitem__(3, ["a", 0, 0, 1]),
+            r"orientations: expected 25 rows of 4 numbers",
+        ),
+        (lambda d: d["bodies"][0].update(hand_left="Waving"), r"hand_left: expected one of"),
+        (lambda d: d["bodies"][0]["states"].__setitem__(0, 7), "tracking states are 0, 1 or 2"),
+        (lambda d: d["bodies"][0]["states"].__setitem__(0, 1.5), "tracking states are 0, 1 or 2"),
+        (lambda d: d["bodies"][0]["confidence"].__setitem__(0, 2.0), r"lie in \[0, 1\]"),
+        (lambda d: d.update(bodies=[d["bodies"][0]] * 2), "distinct"),
+        (lambda d: d.update(bodies=[d["bodies"][0]] * 7), "at most 6"),
+        (lambda d: d["bodies"][0].update(positions="nope"), "expected a list of 25"),
+        (lambda d: d.update(frame_number="812"), "frame_number: expected an integer"),
+        (lambda d: d.update(sensor_id=""), "sensor_id: expected a non-empty string"),
+    ],
+)
+def test_bad_json_to_arrays_says_what_is_wrong(mutate, message: str) -> None:  # type: ignore[no-untyped-def]
+    data = json.loads(json.dumps(frame_to_json(make_frame(5, 1))))
+    mutate(data)
+    with pytest.raises(ValidationError, match=message):
+        frame_arrays_from_json(data)
+    with pytest.raises(ValidationError, match="must be a JSON object"):
+        frame_arrays_from_json([])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 from collections.abc import Iterator
@@ -254,3 +255,34 @@ def truth_start(rec: object) -> int:
             .to_reference(np.array([s.timestamp_ns[0]]))[0])
         for k, s in rec.streams.items()  # type: ignore[attr-defined]
     )  # fmt: skip
+
+
+def test_frames_stream_as_json_lines(service: tuple[str, ReplaySource]) -> None:
+    url, _ = service
+    with httpx.Client(base_url=url, timeout=5) as client:
+        n0 = int(client.get("frames/latest").headers["etag"].strip('"'))
+        with client.stream("GET", "frames", params={"since": n0 - 3, "stream": 1.0}) as r:
+            assert r.status_code == 200
+            assert r.headers["content-type"].startswith("application/x-ndjson")
+            lines = list(r.iter_lines())
+        turtle = client.get("frames", params={"stream": 1, "format": "turtle"})
+        too_long = client.get("frames", params={"stream": 60})
+    frames = [frame_from_json(json.loads(line)) for line in lines if line]
+    numbers = [f.frame_number for f in frames]
+    # The frames since n0 - 3 first, then every frame of the second as it was captured.
+    assert numbers[0] == n0 - 2 and numbers == sorted(set(numbers))
+    assert len(frames) >= 25
+    assert turtle.status_code == 406 and "JSON lines" in turtle.text
+    assert too_long.status_code == 422
+
+
+def test_a_stream_without_frames_sends_heartbeats() -> None:
+    rec = read_ntu(shared_data("ntu-rgbd") / "S001C003P008R002A058.skeleton")
+    app = create_sensor_app(ReplaySource(rec, "C003"), ServiceSettings(autostart=False))
+    with BackgroundServer(app) as srv, httpx.Client(base_url=srv.url, timeout=5) as client:
+        t0 = time.monotonic()
+        with client.stream("GET", "frames", params={"stream": 0.7}) as r:
+            lines = list(r.iter_lines())
+        took = time.monotonic() - t0
+    assert lines and all(line == "" for line in lines)  # nothing but heartbeats
+    assert len(lines) >= 2 and took < 3

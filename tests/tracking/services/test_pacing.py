@@ -1,0 +1,89 @@
+"""When the fusion service fuses: as soon as every live camera has a frame after the instant,
+or at the interpolation delay's deadline; on a grid that follows the cameras' phases."""
+
+from __future__ import annotations
+
+import pytest
+
+from tracking.services.pacing import FusionPacer
+
+P = 33_333_333  # one Kinect v2 period, ns
+MS = 1_000_000
+T0 = 1_000 * P  # a grid-aligned start
+
+
+def feed(pacer: FusionPacer, stamps: dict[str, int]) -> None:
+    for sid, t in stamps.items():
+        pacer.observe(sid, t)
+
+
+def test_in_phase_cameras_are_fused_when_the_last_frame_arrives() -> None:
+    pacer = FusionPacer(P, P)
+    feed(pacer, {"a": T0, "b": T0, "c": T0})
+    t, _ = pacer.due(T0 + 3 * MS)
+    assert t is not None
+    pacer.fused(t)
+    # The next capture of two of three cameras: not due yet, wake at the deadline.
+    feed(pacer, {"a": T0 + P, "b": T0 + P})
+    t2, wake = pacer.due(T0 + P + 3 * MS)
+    assert t2 is None and wake == t + P + P
+    # The third camera's frame: due at once, 2 ms (the margin) before the capture instant.
+    pacer.observe("c", T0 + P)
+    t3, _ = pacer.due(T0 + P + 4 * MS)
+    assert t3 == T0 + P - 2 * MS == t + P
+    pacer.fused(t3)
+    assert pacer.due(T0 + P + 5 * MS)[0] is None  # fused once only
+    assert pacer.when_ready == 2 and pacer.at_deadline == 0
+
+
+def test_the_grid_sits_after_the_widest_gap_between_phases() -> None:
+    # Phases 0, 5, 10 and 25 ms: the widest gap (15 ms) runs from 10 to 25 ms.
+    pacer = FusionPacer(P, P)
+    feed(pacer, {"a": T0, "b": T0 + 5 * MS, "c": T0 + 10 * MS, "d": T0 + 25 * MS - P})
+    pacer.due(T0 + 11 * MS)
+    assert pacer.phase_ns == (T0 + 23 * MS) % P
+    # An instant just before d's capture is ready when c's frame after it arrives, ~10 ms
+    # after the instant; an instant just before a's capture would wait 33 - 8 ms for d.
+    t, _ = pacer.due(T0 + 11 * MS)
+    assert t == T0 + 23 * MS - P
+
+
+def test_a_late_camera_is_waited_for_until_the_delay_has_passed() -> None:
+    pacer = FusionPacer(P, P)
+    feed(pacer, {"a": T0, "b": T0})
+    t, _ = pacer.due(T0 + MS)
+    assert t is not None
+    pacer.fused(t)
+    pacer.observe("a", T0 + P)  # b's frame is late (dropped)
+    nothing, wake = pacer.due(T0 + P + MS)
+    assert nothing is None and wake == t + P + P
+    late, _ = pacer.due(wake)  # the deadline passed: fuse without b's frame after it
+    assert late == t + P
+    assert pacer.at_deadline == 1
+
+
+def test_a_dead_camera_is_not_waited_for() -> None:
+    pacer = FusionPacer(P, P)
+    feed(pacer, {"a": T0, "dead": T0 - 3 * P})
+    assert pacer.live() == [T0]
+    t, _ = pacer.due(T0 + MS)
+    assert t == T0 - 2 * MS
+
+
+def test_after_a_stall_only_the_newest_due_instant_is_fused() -> None:
+    pacer = FusionPacer(P, P)
+    feed(pacer, {"a": T0, "b": T0})
+    t, _ = pacer.due(T0 + MS)
+    assert t is not None
+    pacer.fused(t)
+    feed(pacer, {"a": T0 + 5 * P, "b": T0 + 5 * P})  # five periods arrive at once
+    t2, _ = pacer.due(T0 + 5 * P + MS)
+    assert t2 == t + 5 * P
+    pacer.fused(t2)
+    assert pacer.due(T0 + 5 * P + 2 * MS)[0] is None
+
+
+def test_no_frames_no_instant_and_bad_settings() -> None:
+    assert FusionPacer(P, P).due(T0) == (None, None)
+    with pytest.raises(ValueError, match="period_ns"):
+        FusionPacer(0, P)
