@@ -37,9 +37,44 @@ from tracking.errors import ValidationError
 from tracking.services.json_repr import significant
 from tracking.services.vocab import ET, MATHS, PREFIXES, SKEL, SPATIAL, VOM
 
+#: Literals every frame repeats, made once (an rdflib term costs microseconds to make).
+_INDEX = [Literal(j, datatype=XSD.integer) for j in range(max(N_JOINTS, 8))]
+_STATE = {v: Literal(v, datatype=XSD.integer) for v in range(3)}
 
-def _vector(g: Graph, kind: URIRef, quantity: URIRef, values: dict[str, float]) -> BNode:
-    outer, inner = BNode(), BNode()
+
+def _joint_nodes(base: str, tracking_id: int) -> list[tuple[URIRef, URIRef]]:
+    """Each joint's node and coordinate system node of one body (kept for the next frames)."""
+    key = (base, tracking_id)
+    nodes = _JOINTS.get(key)
+    if nodes is None:
+        if len(_JOINTS) > 256:
+            _JOINTS.clear()
+        root = f"{base}bodies/{tracking_id}/joints/"
+        nodes = [(URIRef(root + n), URIRef(f"{root}{n}#cs")) for n in JOINT_NAMES]
+        _JOINTS[key] = nodes
+    return nodes
+
+
+_JOINTS: dict[tuple[str, int], list[tuple[URIRef, URIRef]]] = {}
+
+
+class _Blanks:
+    """Blank nodes named by frame and count: unique within a response that joins several
+    frames' documents, and without a random UUID per node."""
+
+    def __init__(self, frame_number: int) -> None:
+        self.prefix = f"f{frame_number}b"
+        self.count = 0
+
+    def __call__(self) -> BNode:
+        self.count += 1
+        return BNode(f"{self.prefix}{self.count}")
+
+
+def _vector(
+    g: Graph, new: _Blanks, kind: URIRef, quantity: URIRef, values: dict[str, float]
+) -> BNode:
+    outer, inner = new(), new()
     g.add((outer, RDF.type, kind))
     g.add((outer, VOM.quantityKind, quantity))
     g.add((outer, VOM.quantityValue, inner))
@@ -52,7 +87,10 @@ def _vector(g: Graph, kind: URIRef, quantity: URIRef, values: dict[str, float]) 
 def frame_graph(frame: SensorFrame, base_url: str) -> Graph:
     """The RDF graph of one frame; ``base_url`` is the service's root (ending in ``/``)."""
     base = base_url if base_url.endswith("/") else base_url + "/"
-    g = Graph()
+    # The plain triple store: a frame is one small graph, written once and never queried, so
+    # the default store's per-context indices only cost time (about half of the building).
+    g = Graph(store="SimpleMemory")
+    new = _Blanks(frame.frame_number)
     for prefix, ns in PREFIXES.items():
         g.bind(prefix, ns)
     node = URIRef(f"{base}frames/{frame.frame_number}")
@@ -60,13 +98,13 @@ def frame_graph(frame: SensorFrame, base_url: str) -> Graph:
     g.add((node, ET.sensor, URIRef(base)))
     g.add((node, ET.sensorId, Literal(frame.sensor_id)))
     g.add((node, ET.frameNumber, Literal(frame.frame_number, datatype=XSD.long)))
-    stamp, value = BNode(), BNode()
+    stamp, value = new(), new()
     g.add((node, SPATIAL.timestamp, stamp))
     g.add((stamp, VOM.quantityValue, value))
     g.add((value, VOM.numericalValue, Literal(frame.timestamp_ns, datatype=XSD.long)))
     g.add((value, VOM.unit, VOM.NanoSecond))
     if not np.isnan(frame.floor_plane).any():
-        plane = BNode()
+        plane = new()
         g.add((node, ET.floorPlane, plane))
         a, b, c, d = significant(frame.floor_plane).tolist()
         for pred, v in ((MATHS.x, a), (MATHS.y, b), (MATHS.z, c), (ET.offset, d)):
@@ -76,35 +114,43 @@ def frame_graph(frame: SensorFrame, base_url: str) -> Graph:
         skel = URIRef(f"{base}bodies/{body.tracking_id}")
         g.add((node, SKEL.skeleton, skel))
         g.add((skel, RDF.type, SKEL.Skeleton))
-        g.add((skel, ET.bodyIndex, Literal(index, datatype=XSD.integer)))
+        g.add((skel, ET.bodyIndex, _INDEX[index]))
         g.add((skel, ET.trackingId, Literal(body.tracking_id, datatype=XSD.unsignedLong)))
         g.add((skel, ET.handLeft, Literal(body.hand_left.name)))
         g.add((skel, ET.handRight, Literal(body.hand_right.name)))
         conf = np.asarray(body.confidence)
         positions = significant(body.positions)
         orientations = significant(body.orientations)
+        joints = _joint_nodes(base, body.tracking_id)
+        states = body.states.tolist()
         for j in range(N_JOINTS):
-            joint = URIRef(f"{base}bodies/{body.tracking_id}/joints/{JOINT_NAMES[j]}")
+            joint, joint_cs = joints[j]
             g.add((skel, SKEL.skeletonRoot if j == Joint.SpineBase else SKEL.skeletonJoint, joint))
             if j == Joint.SpineBase:
                 g.add((skel, SKEL.skeletonJoint, joint))
             g.add((joint, RDF.type, SKEL.Joint))
             g.add((joint, RDF.type, SPATIAL.SpatialRelationship))
-            g.add((joint, ET.jointIndex, Literal(j, datatype=XSD.integer)))
-            g.add((joint, ET.trackingState, Literal(int(body.states[j]), datatype=XSD.integer)))
+            g.add((joint, ET.jointIndex, _INDEX[j]))
+            g.add((joint, ET.trackingState, _STATE[states[j]]))
             g.add((joint, ET.confidence, Literal(round(float(conf[j]), 4), datatype=XSD.double)))
             g.add((joint, SPATIAL.sourceCoordinateSystem, camera))
-            g.add((joint, SPATIAL.targetCoordinateSystem, URIRef(f"{joint}#cs")))
+            g.add((joint, SPATIAL.targetCoordinateSystem, joint_cs))
             p = positions[j]
             if not np.isnan(p).any():
                 xyz = dict(zip("xyz", p.tolist(), strict=True))
                 g.add(
-                    (joint, SPATIAL.translation, _vector(g, SPATIAL.Translation3D, VOM.Length, xyz))
+                    (
+                        joint,
+                        SPATIAL.translation,
+                        _vector(g, new, SPATIAL.Translation3D, VOM.Length, xyz),
+                    )
                 )
             q = orientations[j]
             if not np.isnan(q).any():
                 xyzw = dict(zip("xyzw", q.tolist(), strict=True))
-                g.add((joint, SPATIAL.rotation, _vector(g, SPATIAL.Rotation3D, VOM.Angle, xyzw)))
+                g.add(
+                    (joint, SPATIAL.rotation, _vector(g, new, SPATIAL.Rotation3D, VOM.Angle, xyzw))
+                )
     return g
 
 
