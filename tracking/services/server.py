@@ -3,10 +3,14 @@ background thread (tests and benchmarks use the thread)."""
 
 from __future__ import annotations
 
+import cProfile
 import errno
+import os
+import signal
 import socket
 import threading
 import time
+from pathlib import Path
 from types import TracebackType
 
 import uvicorn
@@ -38,32 +42,33 @@ def check_port_free(host: str, port: int) -> None:
 
 
 def serve(app: FastAPI, host: str, port: int) -> None:
-    """Serve ``app`` in the foreground until interrupted."""
+    """Serve ``app`` in the foreground until interrupted. With ``ERGOTRACK_PROFILE=DIR`` in
+    the environment the whole run is profiled (cProfile) into ``DIR/PORT-PID.prof``."""
     check_port_free(host, port)
-    import os
 
-    prof_dir = os.environ.get("ERGOTRACK_PROFILE")
-    if prof_dir:
-        import cProfile
-        import signal
+    def run() -> None:
+        uvicorn.run(
+            app, host=host, port=port, log_level="warning", timeout_graceful_shutdown=GRACEFUL_S
+        )
 
-        def _exit(signum: int, frame: object) -> None:
-            raise SystemExit(0)
-
-        signal.signal(signal.SIGTERM, _exit)  # uvicorn re-raises SIGTERM once it has stopped
-        prof = cProfile.Profile()
-        prof.enable()
-        try:
-            uvicorn.run(
-                app, host=host, port=port, log_level="warning", timeout_graceful_shutdown=GRACEFUL_S
-            )
-        finally:
-            prof.disable()
-            prof.dump_stats(f"{prof_dir}/{port}-{os.getpid()}.prof")
+    profile_dir = os.environ.get("ERGOTRACK_PROFILE")
+    if not profile_dir:
+        run()
         return
-    uvicorn.run(
-        app, host=host, port=port, log_level="warning", timeout_graceful_shutdown=GRACEFUL_S
-    )
+
+    def stop(signum: int, frame: object) -> None:
+        raise SystemExit(0)
+
+    # uvicorn re-raises SIGTERM once it has stopped: exit through Python so the profile is
+    # written (the benchmark stops its services with SIGTERM).
+    signal.signal(signal.SIGTERM, stop)
+    profile = cProfile.Profile()
+    profile.enable()
+    try:
+        run()
+    finally:
+        profile.disable()
+        profile.dump_stats(Path(profile_dir) / f"{port}-{os.getpid()}.prof")
 
 
 class BackgroundServer:
