@@ -4,11 +4,13 @@ separate processes on loopback, measured from outside like a user's client.
 Figures (issue 6): ``latency_ms_p50`` / ``latency_ms_p99`` from the instant a fused frame
 represents (the sensors' capture timestamps on the reference clock) to that frame being
 readable at the fusion service; ``frames_lost_share`` (sensor frames served but never fused
-in); ``cpu_share_fusion`` and ``cpu_share_per_sensor`` (of one core, from
-``/proc/<pid>/stat``); ``json_us_per_frame`` and ``turtle_us_per_frame`` (serialising one
-fused frame); ``fault_recovery_s`` (one sensor killed halfway, restarted a second later:
-from the moment its service answers again until the fusion service takes its frames again);
-``fused_hz``, fused frames per second the service produced (does it keep up with 30 Hz).
+in, counted by frame number: the frames each sensor served up to the last one the fusion
+service had taken, against those it took); ``cpu_share_fusion`` and
+``cpu_share_per_sensor`` (of one core, from ``/proc/<pid>/stat``); ``json_us_per_frame``
+and ``turtle_us_per_frame`` (serialising one fused frame); ``fault_recovery_s`` (one sensor
+killed halfway, restarted a second later: from the moment its service answers again until
+the fusion service takes its frames again); ``fused_hz``, fused frames per second the
+service produced (does it keep up with 30 Hz).
 The baseline, measured in the same run with the same client: ``sensor_latency_ms_*``,
 capture to readable at one sensor service directly, i.e. what the fusion hop adds on top.
 """
@@ -148,6 +150,25 @@ def _read_latencies(
     return out
 
 
+def _delivery(
+    client: httpx.Client, urls: dict[str, str], fusion_status: dict[str, Any]
+) -> tuple[dict[str, int], dict[str, int]]:
+    """Per sensor: the frames the fusion service had taken (its status) and the frames the
+    sensor had served up to the last of those (by frame number, so the frames on their way
+    at the moment of asking count on neither side)."""
+    got, pushed = {}, {}
+    for node in fusion_status["sensors"]:
+        sid = node["sensor_id"]
+        status = client.get(
+            urls[sid] + "status", params={"through": node["last_frame_number"]}
+        ).json()
+        through = status["frames_pushed_through"]
+        if through is None:
+            raise ErgotrackError(f"the fusion service is more than a buffer behind {sid}")
+        got[sid], pushed[sid] = node["frames"], through
+    return got, pushed
+
+
 def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResult:
     """Start the processes, measure, stop them."""
     if not 2 <= sensors <= 12:
@@ -211,19 +232,13 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
                 first = urls[ids[0]]
                 base = _read_latencies(client, first, 3.0, _offset_ns(client, first))
                 # The measured window.
-                pushed0 = {
-                    s: client.get(u + "status").json()["frames_pushed"] for s, u in urls.items()
-                }
                 st0 = client.get(furl + "fusion/status").json()
-                got0 = {n["sensor_id"]: n["frames"] for n in st0["sensors"]}
+                got0, pushed0 = _delivery(client, urls, st0)
                 cpu0 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
                 t0 = time.monotonic()
                 lat = _read_latencies(client, furl, seconds / 2)
-                pushed1 = {
-                    s: client.get(u + "status").json()["frames_pushed"] for s, u in urls.items()
-                }
                 st1 = client.get(furl + "fusion/status").json()
-                got1 = {n["sensor_id"]: n["frames"] for n in st1["sensors"]}
+                got1, pushed1 = _delivery(client, urls, st1)
                 cpu1 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
                 wall = time.monotonic() - t0
                 # Fault: kill one sensor, restart it a second later on the same port.

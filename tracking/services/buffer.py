@@ -19,6 +19,8 @@ class FrameBuffer:
         if capacity < 1:
             raise ValueError(f"capacity must be >= 1, got {capacity}")
         self._frames: deque[SensorFrame] = deque(maxlen=capacity)
+        #: ``pushed`` after each buffered frame's push, for :meth:`pushed_through`.
+        self._counts: deque[int] = deque(maxlen=capacity)
         # One future per frame to come, shared by every waiter: a push wakes them all with one
         # call, without a task or a lock per frame.
         self._next: asyncio.Future[None] | None = None
@@ -32,10 +34,21 @@ class FrameBuffer:
             return False
         self._frames.append(frame)
         self.pushed += 1
+        self._counts.append(self.pushed)
         waiting, self._next = self._next, None
         if waiting is not None and not waiting.done():
             waiting.set_result(None)
         return True
+
+    def pushed_through(self, frame_number: int) -> int | None:
+        """How many frames had been pushed once frame ``frame_number`` was (the frames up to
+        and including it), or ``None`` when that frame is not in the buffer."""
+        for f, count in zip(reversed(self._frames), reversed(self._counts), strict=True):
+            if f.frame_number == frame_number:
+                return count
+            if f.frame_number < frame_number:
+                break
+        return None
 
     @property
     def latest(self) -> SensorFrame | None:

@@ -16,7 +16,8 @@ written as N-Triples, the fast subset of Turtle, or prefixed with ``?pretty=true
 ``/bodies``, ``/bodies/{id}``      the bodies of the latest frame and their status
 ``/floor``                         the latest floor plane
 ``/clock``                         receive and send instants on the service clock (NTP-style)
-``/status``                        running, frames served and rejected, source errors
+``/status``                        running, frames served and rejected, source errors;
+                                   ``?through=N``: also the frames served up to frame N
 ``/views/{depth,color}``           camera images, where the source has them
 =================================  ==========================================================
 
@@ -349,11 +350,18 @@ def create_sensor_app(source: FrameSource, settings: ServiceSettings | None = No
         return {"receive_ns": received, "send_ns": source.clock()}
 
     @app.get("/status", dependencies=read)
-    def status() -> dict[str, Any]:
+    async def status(
+        through: Annotated[
+            int | None, Query(description="also count the frames pushed up to this one")
+        ] = None,
+    ) -> dict[str, Any]:
         return {
             "sensor_id": source.info.sensor_id,
             "running": service.running,
             "frames_pushed": service.buffer.pushed,
+            "frames_pushed_through": None
+            if through is None
+            else service.buffer.pushed_through(through),
             "frames_rejected": service.buffer.rejected,
             "source_errors": service.errors[-20:],
             "uptime_s": (time.time_ns() - service.started_ns) / 1e9,

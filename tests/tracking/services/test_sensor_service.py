@@ -286,3 +286,18 @@ def test_a_stream_without_frames_sends_heartbeats() -> None:
         took = time.monotonic() - t0
     assert lines and all(line == "" for line in lines)  # nothing but heartbeats
     assert len(lines) >= 2 and took < 3
+
+
+def test_status_counts_the_frames_served_up_to_one(service: tuple[str, ReplaySource]) -> None:
+    url, _ = service
+    with httpx.Client(base_url=url, timeout=5) as client:
+        n0 = int(client.get("frames/latest").headers["etag"].strip('"'))
+        # Six more frames served since (a replay keeps its recording's consecutive numbers).
+        later = client.get("frames/latest", params={"after": n0 + 5, "wait": 2})
+        n = int(later.headers["etag"].strip('"'))
+        earlier = client.get("status", params={"through": n - 5}).json()
+        now = client.get("status", params={"through": n}).json()
+        ahead = client.get("status", params={"through": n + 1000}).json()
+    assert now["frames_pushed_through"] - earlier["frames_pushed_through"] == 5
+    assert now["frames_pushed_through"] <= now["frames_pushed"]
+    assert ahead["frames_pushed_through"] is None  # not served (yet, or no longer buffered)
