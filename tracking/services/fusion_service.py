@@ -337,11 +337,13 @@ class FusionSource:
         wait for the sensors' frames after it, their transport, and any queueing in this
         process); ``service``, fusing and publishing it (this process's own cost per frame).
         ``when_ready`` / ``at_deadline``: frames fused once every live sensor had a frame
-        after the instant, or when the delay ran out without one."""
+        after the instant, or when the delay ran out without one; ``skipped``: instants never
+        fused because the service had fallen more than three periods behind."""
         pacer = self.pacer
         out: dict[str, Any] = {
             "when_ready": 0 if pacer is None else pacer.when_ready,
             "at_deadline": 0 if pacer is None else pacer.at_deadline,
+            "skipped": 0 if pacer is None else pacer.skipped,
         }
         if self._timing:
             a = np.array(self._timing, dtype=np.float64) / 1e6

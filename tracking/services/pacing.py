@@ -33,6 +33,7 @@ class FusionPacer:
         *,
         margin_ns: int = 2 * NS_PER_MS,
         rephase_ns: int = NS_PER_S,
+        max_behind: int = 3,
     ) -> None:
         if period_ns <= 0 or delay_ns < 0:
             raise ValueError(f"period_ns must be > 0 and delay_ns >= 0: {period_ns}, {delay_ns}")
@@ -40,6 +41,7 @@ class FusionPacer:
         self.delay_ns = int(delay_ns)
         self.margin_ns = int(margin_ns)
         self.rephase_ns = int(rephase_ns)
+        self.max_behind = int(max_behind)
         self.newest: dict[str, int] = {}
         self.last: int | None = None
         self.phase_ns: int | None = None
@@ -47,6 +49,8 @@ class FusionPacer:
         #: Instants fused once every live sensor had a frame after them / at their deadline.
         self.when_ready = 0
         self.at_deadline = 0
+        #: Instants never fused: the service was more than ``max_behind`` periods behind.
+        self.skipped = 0
 
     def observe(self, sensor_id: str, t_ref_ns: int) -> None:
         """A frame of ``sensor_id`` captured at ``t_ref_ns`` (reference clock) has arrived."""
@@ -79,7 +83,8 @@ class FusionPacer:
     def due(self, now_ns: int) -> tuple[int | None, int | None]:
         """``(instant, None)``: fuse ``instant`` now; ``(None, wake_ns)``: nothing is due
         before ``wake_ns`` (reference clock) unless a frame arrives; ``(None, None)``: no
-        frames yet. Instants whose delay has long passed are skipped, not fused late."""
+        frames yet. Due instants come one at a time, oldest first; more than ``max_behind``
+        periods behind, the stale ones are skipped (:attr:`skipped`)."""
         live = self.live()
         if not live:
             return None, None
@@ -96,14 +101,22 @@ class FusionPacer:
         ready = self._grid_floor(min(live))
         # The delay has passed for this one: fuse it even without every sensor's frame.
         overdue = self._grid_floor(max(now_ns, top) - self.delay_ns)
-        instant = max(ready, overdue)
-        if instant >= first:
-            if ready >= overdue:
-                self.when_ready += 1
-            else:
-                self.at_deadline += 1
-            return instant, None
-        return None, first + self.delay_ns
+        newest = max(ready, overdue)
+        if newest < first:
+            return None, first + self.delay_ns
+        # Every instant in turn (a frame or two behind is jitter, and each fused frame
+        # counts); more than ``max_behind`` periods behind, the stale ones are skipped.
+        instant = first
+        if self.last is None:
+            instant = newest  # the first instant: the newest due, nothing is behind yet
+        elif newest - first > self.max_behind * p:
+            instant = newest
+            self.skipped += (newest - first) // p
+        if instant <= ready:
+            self.when_ready += 1
+        else:
+            self.at_deadline += 1
+        return instant, None
 
     def fused(self, instant_ns: int) -> None:
         self.last = int(instant_ns)

@@ -47,6 +47,9 @@ if "sniffio" not in sys.modules and importlib.util.find_spec("sniffio") is None:
 
 #: A frame whose timestamp disagrees with its frame number by more than this is a clock jump.
 CLOCK_JUMP_NS = 250_000_000
+#: A node back within this many frames is read on from its last frame (a sensor service
+#: buffers 300); one back later is read from its latest.
+CATCH_UP_FRAMES = 150
 
 
 @dataclass
@@ -184,13 +187,21 @@ class SensorPoller:
                         raise _Rejected("malformed", "service description lacks sensor_id")
                     if node.sensor_id not in (None, sid):
                         log.warning("%s now serves %s instead of %s", node.url, sid, node.sensor_id)
-                    node.sensor_id = sid
-                    # A service that comes back may have restarted its frame counter; reading
-                    # starts at its latest frame (its older ones are too late to fuse).
                     clock = desc.get("clock")
                     latest = clock.get("latest_frame_number") if isinstance(clock, dict) else None
-                    start = latest - 1 if isinstance(latest, int) and latest > 0 else -1
-                    node.last_frame_number, node.last_timestamp_ns = start, None
+                    last = node.last_frame_number
+                    if not isinstance(latest, int) or latest < 0:
+                        start = -1
+                    elif sid == node.sensor_id and 0 <= last <= latest < last + CATCH_UP_FRAMES:
+                        # The same service after a short outage: catch up on what it served.
+                        start = last
+                    else:
+                        # A new service, or one that restarted its frame counter: its latest.
+                        start = latest - 1
+                    node.sensor_id = sid
+                    node.last_frame_number = start
+                    if start != last:
+                        node.last_timestamp_ns = None
                     node.recent_ns.clear()
                     await self.sync_clock(node)
                     node.online = True

@@ -70,17 +70,21 @@ def test_a_dead_camera_is_not_waited_for() -> None:
     assert t == T0 - 2 * MS
 
 
-def test_after_a_stall_only_the_newest_due_instant_is_fused() -> None:
+def test_after_a_stall_every_instant_is_fused_unless_far_behind() -> None:
     pacer = FusionPacer(P, P)
     feed(pacer, {"a": T0, "b": T0})
     t, _ = pacer.due(T0 + MS)
     assert t is not None
     pacer.fused(t)
-    feed(pacer, {"a": T0 + 5 * P, "b": T0 + 5 * P})  # five periods arrive at once
-    t2, _ = pacer.due(T0 + 5 * P + MS)
-    assert t2 == t + 5 * P
-    pacer.fused(t2)
-    assert pacer.due(T0 + 5 * P + 2 * MS)[0] is None
+    feed(pacer, {"a": T0 + 2 * P, "b": T0 + 2 * P})  # two periods arrive at once
+    got = []
+    while (due := pacer.due(T0 + 2 * P + MS)[0]) is not None:
+        got.append(due)
+        pacer.fused(due)
+    assert got == [t + P, t + 2 * P]
+    feed(pacer, {"a": T0 + 9 * P, "b": T0 + 9 * P})  # seven periods: too far behind
+    far = pacer.due(T0 + 9 * P + MS)[0]
+    assert far == t + 9 * P and pacer.skipped == 6
 
 
 def test_no_frames_no_instant_and_bad_settings() -> None:
