@@ -117,7 +117,7 @@ class SensorPoller:
         timeout_s: float = 0.5,
         wait_s: float = 0.2,
         retry_s: float = 0.2,
-        resync_s: float = 5.0,
+        resync_s: float = 10.0,
         max_bytes: int = 1_000_000,
         clock_samples: int = 5,
         stream_s: float = 5.0,
