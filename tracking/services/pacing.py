@@ -8,8 +8,7 @@ late (a dropped frame, a slow node) is waited for until the interpolation delay 
 The instants lie on a grid one period apart whose phase follows the cameras' phases: unsynced
 cameras capture at their own phases within a period, and the wait for the last of them is
 shortest right after the widest gap between two cameras' phases, so the grid sits just
-before the latest capture of the camera that follows that gap (the anchor; ``margin_ns``
-earlier, for its timestamps' jitter from one frame to the next).
+before the capture phase that follows that gap (``margin_ns`` earlier, for timestamp jitter).
 With every camera in phase the fused frame is due as soon as the last camera's frame arrives.
 """
 
@@ -46,8 +45,6 @@ class FusionPacer:
         self.newest: dict[str, int] = {}
         self.last: int | None = None
         self.phase_ns: int | None = None
-        #: The sensor the grid's phase follows (see :meth:`_anchor`).
-        self.anchor: str | None = None
         self._phased_at: int | None = None
         #: Instants fused once every live sensor had a frame after them / at their deadline.
         self.when_ready = 0
@@ -60,29 +57,23 @@ class FusionPacer:
         if t_ref_ns > self.newest.get(sensor_id, -(2**62)):
             self.newest[sensor_id] = int(t_ref_ns)
 
-    def live(self) -> dict[str, int]:
+    def live(self) -> list[int]:
         """The newest timestamps of the sensors waited for: those at most one period plus
         the delay behind the newest sensor (a dead or slow one is not waited for)."""
         if not self.newest:
-            return {}
+            return []
         top = max(self.newest.values())
-        low = top - self.delay_ns - self.period_ns
-        return {sid: n for sid, n in self.newest.items() if n >= low}
+        return [n for n in self.newest.values() if n >= top - self.delay_ns - self.period_ns]
 
-    def _anchor(self, live: dict[str, int]) -> str:
-        """The sensor whose capture phase follows the widest gap between the live sensors'
-        phases. The current one stays while its gap is within the margin of the widest (two
-        near-equal gaps must not make the grid hop between them)."""
+    def _phase(self, live: list[int]) -> int:
+        """The grid's phase: just before the capture phase that follows the widest gap."""
         p = self.period_ns
-        order = sorted(live, key=lambda sid: live[sid] % p)
-        residues = [live[sid] % p for sid in order]
-        # gaps[i]: the gap before order[i].
-        gaps = [residues[0] + p - residues[-1]] + [b - a for a, b in pairwise(residues)]
+        residues = sorted(n % p for n in live)
+        gaps = [b - a for a, b in pairwise(residues)]
+        gaps.append(residues[0] + p - residues[-1])
         widest = max(range(len(gaps)), key=gaps.__getitem__)
-        current = self.anchor
-        if current in live and gaps[order.index(current)] >= gaps[widest] - self.margin_ns:
-            return current
-        return order[widest]
+        after = residues[(widest + 1) % len(residues)]
+        return (after - self.margin_ns) % p
 
     def _grid_floor(self, t: int) -> int:
         """The latest grid instant at or before ``t``."""
@@ -97,24 +88,17 @@ class FusionPacer:
         live = self.live()
         if not live:
             return None, None
-        top = max(live.values())
-        if (
-            self.anchor not in live
-            or self._phased_at is None
-            or top - self._phased_at >= self.rephase_ns
-        ):
-            self.anchor = self._anchor(live)
+        top = max(live)
+        if self._phased_at is None or top - self._phased_at >= self.rephase_ns:
+            self.phase_ns = self._phase(live)
             self._phased_at = top
         p = self.period_ns
-        # The grid follows the anchor's own latest capture (its timestamps wander by more
-        # than the margin within a second, but by about a millisecond from frame to frame).
-        self.phase_ns = (live[self.anchor] - self.margin_ns) % p
         # The first instant not fused yet: half a period after the last at least (a new
         # phase may move the grid by less than a period).
         floor = top - self.delay_ns - p if self.last is None else self.last + p // 2
         first = self._grid_floor(floor) + p
         # Every live sensor has a frame at or after this instant: fuse the newest such.
-        ready = self._grid_floor(min(live.values()))
+        ready = self._grid_floor(min(live))
         # The delay has passed for this one: fuse it even without every sensor's frame.
         overdue = self._grid_floor(max(now_ns, top) - self.delay_ns)
         newest = max(ready, overdue)

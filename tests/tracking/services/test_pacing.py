@@ -41,7 +41,7 @@ def test_the_grid_sits_after_the_widest_gap_between_phases() -> None:
     pacer = FusionPacer(P, P)
     feed(pacer, {"a": T0, "b": T0 + 5 * MS, "c": T0 + 10 * MS, "d": T0 + 25 * MS - P})
     pacer.due(T0 + 11 * MS)
-    assert pacer.anchor == "d" and pacer.phase_ns == (T0 + 23 * MS) % P
+    assert pacer.phase_ns == (T0 + 23 * MS) % P
     # An instant just before d's capture is ready when c's frame after it arrives, ~10 ms
     # after the instant; an instant just before a's capture would wait 33 - 8 ms for d.
     t, _ = pacer.due(T0 + 11 * MS)
@@ -65,7 +65,7 @@ def test_a_late_camera_is_waited_for_until_the_delay_has_passed() -> None:
 def test_a_dead_camera_is_not_waited_for() -> None:
     pacer = FusionPacer(P, P)
     feed(pacer, {"a": T0, "dead": T0 - 3 * P})
-    assert pacer.live() == {"a": T0}
+    assert pacer.live() == [T0]
     t, _ = pacer.due(T0 + MS)
     assert t == T0 - 2 * MS
 
@@ -91,17 +91,3 @@ def test_no_frames_no_instant_and_bad_settings() -> None:
     assert FusionPacer(P, P).due(T0) == (None, None)
     with pytest.raises(ValueError, match="period_ns"):
         FusionPacer(0, P)
-
-
-def test_the_grid_follows_its_anchor_and_keeps_it_against_a_near_equal_gap() -> None:
-    pacer = FusionPacer(P, P, rephase_ns=0)  # the anchor is chosen again at every call
-    # Phases 0 and 16 ms: the gap before a (17.3 ms) is the widest.
-    feed(pacer, {"a": T0, "b": T0 + 16 * MS - P})
-    t, _ = pacer.due(T0 + MS)
-    assert pacer.anchor == "a" and t == T0 - 2 * MS - P  # b has no frame after T0 - 2 ms
-    pacer.fused(t)
-    # a's next capture comes 1 ms late and b's phase moves to 17 ms: b's gap (17 ms) is now
-    # the wider by 0.7 ms, within the margin: the anchor stays, the grid moves with it.
-    feed(pacer, {"a": T0 + P + MS, "b": T0 + 17 * MS})
-    t2, _ = pacer.due(T0 + P + 2 * MS)
-    assert pacer.anchor == "a" and t2 == T0 - MS
