@@ -32,10 +32,13 @@ from typing import Any
 import httpx
 import numpy as np
 
+from tracking.conventions import KINECT2_PERIOD_NS
 from tracking.errors import ErgotrackError, ValidationError
+from tracking.fusion.engine import FusionConfig
 from tracking.recording import Recording, write_recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, save_extrinsics
 from tracking.services.json_repr import frame_from_json, frame_to_json
+from tracking.services.pacing import FusionPacer
 from tracking.services.turtle_repr import frame_graph
 from tracking.sync import ntp_sample
 
@@ -71,6 +74,12 @@ class ServicesResult:
     service_ms_p50: float
     service_ms_p99: float
     at_deadline_share: float
+    #: The pacing alone, without any queueing: the rig's capture instants replayed through
+    #: :class:`~tracking.services.pacing.FusionPacer` with a fixed 1.5 ms transport, the wait
+    #: from an instant to its being due (ms), and the share fused at the deadline.
+    paced_due_ms_p50: float
+    paced_due_ms_p99: float
+    paced_at_deadline_share: float
 
 
 def _free_port() -> int:
@@ -150,6 +159,41 @@ def _read_latencies(
     return out
 
 
+def paced_wait(recording: Recording, transport_ns: int = 1_500_000) -> tuple[float, float, float]:
+    """Replay the simulated rig's capture instants (each camera's, on the reference clock)
+    through the fusion service's pacer, every frame arriving ``transport_ns`` after its
+    capture and every deadline met on time: the wait from each fused instant to its being
+    due, ms (median, 99th percentile), and the share of instants fused at the deadline. What
+    the pacing itself costs in latency, apart from processing and queueing."""
+    from tracking.services.sources import SimulatedSource
+
+    events = sorted(
+        (int(c) + transport_ns, sid, int(c))
+        for sid in recording.streams
+        for c in SimulatedSource(recording, sid).phase_ns
+    )
+    pacer = FusionPacer(KINECT2_PERIOD_NS, FusionConfig().align.delay_ns)
+    waits: list[int] = []
+    wake: int | None = None
+
+    def fuse_due(now: int) -> int | None:
+        t, next_wake = pacer.due(now)
+        while t is not None:
+            pacer.fused(t)
+            waits.append(now - t)
+            t, next_wake = pacer.due(now)
+        return next_wake
+
+    for arrival, sid, capture in events:
+        while wake is not None and wake <= arrival:
+            wake = fuse_due(wake)
+        pacer.observe(sid, capture)
+        wake = fuse_due(arrival)
+    w = np.array(waits[30:], dtype=np.float64) / 1e6  # past the start
+    p50, p99 = np.percentile(w, [50, 99])
+    return float(p50), float(p99), pacer.at_deadline / max(1, pacer.when_ready + pacer.at_deadline)
+
+
 def _delivery(
     client: httpx.Client, urls: dict[str, str], fusion_status: dict[str, Any]
 ) -> tuple[dict[str, int], dict[str, int]]:
@@ -183,6 +227,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         rec = simulate_preset("ring-10", seconds=60, seed=seed, count=sensors)
     assert rec.truth is not None
     json_us, turtle_us = serialisation_us(rec)
+    paced = paced_wait(rec)
     procs: dict[str, subprocess.Popen[bytes]] = {}
     with tempfile.TemporaryDirectory(prefix="ergotrack-bench-") as tmp:
         folder = Path(tmp)
@@ -287,8 +332,8 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
 
     (rej0, off0), (rej2, off2) = trouble(st0), trouble(st2)
     timing0, timing = st0["timing"], st1["timing"]
-    paced0 = timing0["when_ready"] + timing0["at_deadline"]
-    paced = timing["when_ready"] + timing["at_deadline"]
+    fused_n0 = timing0["when_ready"] + timing0["at_deadline"]
+    fused_n = timing["when_ready"] + timing["at_deadline"]
     fused_in = sum(got1.get(s, 0) - got0.get(s, 0) for s in ids)
     sensor_cpu = [(cpu1[s] - cpu0[s]) / wall for s in ids]
     return ServicesResult(
@@ -312,7 +357,11 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         due_ms_p99=timing["due_ms_p99"],
         service_ms_p50=timing["service_ms_p50"],
         service_ms_p99=timing["service_ms_p99"],
-        at_deadline_share=(timing["at_deadline"] - timing0["at_deadline"]) / max(1, paced - paced0),
+        at_deadline_share=(timing["at_deadline"] - timing0["at_deadline"])
+        / max(1, fused_n - fused_n0),
+        paced_due_ms_p50=paced[0],
+        paced_due_ms_p99=paced[1],
+        paced_at_deadline_share=paced[2],
     )
 
 

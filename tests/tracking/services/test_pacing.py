@@ -91,3 +91,15 @@ def test_no_frames_no_instant_and_bad_settings() -> None:
     assert FusionPacer(P, P).due(T0) == (None, None)
     with pytest.raises(ValueError, match="period_ns"):
         FusionPacer(0, P)
+
+
+def test_replayed_rig_waits_at_most_the_delay() -> None:
+    """The simulated rig's capture instants through the pacer (the bench's ``paced_*``): no
+    instant waits longer than the one-frame delay, most are due well before it."""
+    from tracking.services.bench import paced_wait
+    from tracking.sim import simulate_preset
+
+    p50, p99, at_deadline = paced_wait(simulate_preset("workshop-6", seconds=10, seed=3))
+    assert p99 <= P / MS + 0.01
+    assert 0 < p50 < P / MS - 3
+    assert 0 <= at_deadline < 0.2
