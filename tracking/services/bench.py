@@ -74,6 +74,8 @@ class ServicesResult:
     service_ms_p50: float
     service_ms_p99: float
     at_deadline_share: float
+    #: Instants never fused in the first window: the service was over three periods behind.
+    skipped_instants: int
     #: The pacing alone, without any queueing: the rig's capture instants replayed through
     #: :class:`~tracking.services.pacing.FusionPacer` with a fixed 1.5 ms transport, the wait
     #: from an instant to its being due (ms), and the share fused at the deadline.
@@ -359,6 +361,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         service_ms_p99=timing["service_ms_p99"],
         at_deadline_share=(timing["at_deadline"] - timing0["at_deadline"])
         / max(1, fused_n - fused_n0),
+        skipped_instants=timing["skipped"] - timing0["skipped"],
         paced_due_ms_p50=paced[0],
         paced_due_ms_p99=paced[1],
         paced_at_deadline_share=paced[2],
