@@ -196,6 +196,14 @@ def paced_wait(recording: Recording, transport_ns: int = 1_500_000) -> tuple[flo
     return float(p50), float(p99), pacer.at_deadline / max(1, pacer.when_ready + pacer.at_deadline)
 
 
+def _all_online(client: httpx.Client, fusion_url: str) -> bool:
+    try:
+        nodes = client.get(fusion_url + "fusion/status").json()["sensors"]
+    except httpx.HTTPError:  # busy starting up (a dozen processes importing on two cores)
+        return False
+    return all(n["online"] for n in nodes)
+
+
 def _delivery(
     client: httpx.Client, urls: dict[str, str], fusion_status: dict[str, Any]
 ) -> tuple[dict[str, int], dict[str, int]]:
@@ -268,9 +276,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
             _wait_http(furl + "fusion/status", 60)
             with httpx.Client(timeout=5) as client:
                 deadline = time.monotonic() + 30
-                while not all(
-                    n["online"] for n in client.get(furl + "fusion/status").json()["sensors"]
-                ):
+                while not _all_online(client, furl):
                     if time.monotonic() > deadline:
                         raise ErgotrackError("the fusion service did not see every sensor online")
                     time.sleep(0.2)

@@ -297,6 +297,9 @@ class FusionSource:
                     q.get_nowait()
                 q.put_nowait(frame)
             self._timing.append((start - t, time.time_ns() - start))
+            # Let the frames, the readers and the status in before the next instant: behind
+            # (a busy machine), instants are due back to back and would starve them.
+            await asyncio.sleep(0)
 
     async def register(self, seconds: float) -> None:
         """Capture ``seconds`` of walking, then register (in a worker thread)."""
