@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import cProfile
 import errno
+import gc
 import os
 import signal
 import socket
@@ -45,6 +46,12 @@ def serve(app: FastAPI, host: str, port: int) -> None:
     """Serve ``app`` in the foreground until interrupted. With ``ERGOTRACK_PROFILE=DIR`` in
     the environment the whole run is profiled (cProfile) into ``DIR/PORT-PID.prof``."""
     check_port_free(host, port)
+    # Everything made so far (modules, the app, a source's recording) lives as long as the
+    # service: out of the collector's sight, so that a full collection, which would otherwise
+    # walk those ~200 000 objects for about 100 ms and stall every frame meanwhile, walks only
+    # what the service makes while it runs.
+    gc.collect()
+    gc.freeze()
 
     def run() -> None:
         uvicorn.run(
