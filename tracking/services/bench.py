@@ -4,11 +4,13 @@ separate processes on loopback, measured from outside like a user's client.
 Figures (issue 6): ``latency_ms_p50`` / ``latency_ms_p99`` from the instant a fused frame
 represents (the sensors' capture timestamps on the reference clock) to that frame being
 readable at the fusion service; ``frames_lost_share`` (sensor frames served but never fused
-in); ``cpu_share_fusion`` and ``cpu_share_per_sensor`` (of one core, from
-``/proc/<pid>/stat``); ``json_us_per_frame`` and ``turtle_us_per_frame`` (serialising one
-fused frame); ``fault_recovery_s`` (one sensor killed halfway, restarted a second later:
-from the moment its service answers again until the fusion service takes its frames again);
-``fused_hz``, fused frames per second the service produced (does it keep up with 30 Hz).
+in, counted by frame number: the frames each sensor served up to the last one the fusion
+service had taken, against those it took); ``cpu_share_fusion`` and
+``cpu_share_per_sensor`` (of one core, from ``/proc/<pid>/stat``); ``json_us_per_frame``
+and ``turtle_us_per_frame`` (serialising one fused frame); ``fault_recovery_s`` (one sensor
+killed halfway, restarted a second later: from the moment its service answers again until
+the fusion service takes its frames again); ``fused_hz``, fused frames per second the
+service produced (does it keep up with 30 Hz).
 The baseline, measured in the same run with the same client: ``sensor_latency_ms_*``,
 capture to readable at one sensor service directly, i.e. what the fusion hop adds on top.
 """
@@ -30,10 +32,13 @@ from typing import Any
 import httpx
 import numpy as np
 
+from tracking.conventions import KINECT2_PERIOD_NS
 from tracking.errors import ErgotrackError, ValidationError
+from tracking.fusion.engine import FusionConfig
 from tracking.recording import Recording, write_recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, save_extrinsics
 from tracking.services.json_repr import frame_from_json, frame_to_json
+from tracking.services.pacing import FusionPacer
 from tracking.services.turtle_repr import frame_graph
 from tracking.sync import ntp_sample
 
@@ -56,6 +61,27 @@ class ServicesResult:
     fault_recovery_s: float | None
     fused_frames_read: int
     fused_hz: float
+    #: Answers the fusion service rejected and times a sensor went offline, in the measured
+    #: windows (the killed sensor's own outage excluded).
+    rejected_answers: int
+    went_offline: int
+    #: The fusion service's own account of the first window's last 300 fused frames (ms):
+    #: ``due``, instant to fusing (waiting for every camera's frame after the instant, their
+    #: transport, queueing), ``service``, fusing and publishing one frame; and the share of
+    #: frames fused at the delay's deadline rather than with every camera's frame.
+    due_ms_p50: float
+    due_ms_p99: float
+    service_ms_p50: float
+    service_ms_p99: float
+    at_deadline_share: float
+    #: Instants never fused in the first window: the service was over three periods behind.
+    skipped_instants: int
+    #: The pacing alone, without any queueing: the rig's capture instants replayed through
+    #: :class:`~tracking.services.pacing.FusionPacer` with a fixed 1.5 ms transport, the wait
+    #: from an instant to its being due (ms), and the share fused at the deadline.
+    paced_due_ms_p50: float
+    paced_due_ms_p99: float
+    paced_at_deadline_share: float
 
 
 def _free_port() -> int:
@@ -135,6 +161,68 @@ def _read_latencies(
     return out
 
 
+def paced_wait(recording: Recording, transport_ns: int = 1_500_000) -> tuple[float, float, float]:
+    """Replay the simulated rig's capture instants (each camera's, on the reference clock)
+    through the fusion service's pacer, every frame arriving ``transport_ns`` after its
+    capture and every deadline met on time: the wait from each fused instant to its being
+    due, ms (median, 99th percentile), and the share of instants fused at the deadline. What
+    the pacing itself costs in latency, apart from processing and queueing."""
+    from tracking.services.sources import SimulatedSource
+
+    events = sorted(
+        (int(c) + transport_ns, sid, int(c))
+        for sid in recording.streams
+        for c in SimulatedSource(recording, sid).phase_ns
+    )
+    pacer = FusionPacer(KINECT2_PERIOD_NS, FusionConfig().align.delay_ns)
+    waits: list[int] = []
+    wake: int | None = None
+
+    def fuse_due(now: int) -> int | None:
+        t, next_wake = pacer.due(now)
+        while t is not None:
+            pacer.fused(t)
+            waits.append(now - t)
+            t, next_wake = pacer.due(now)
+        return next_wake
+
+    for arrival, sid, capture in events:
+        while wake is not None and wake <= arrival:
+            wake = fuse_due(wake)
+        pacer.observe(sid, capture)
+        wake = fuse_due(arrival)
+    w = np.array(waits[30:], dtype=np.float64) / 1e6  # past the start
+    p50, p99 = np.percentile(w, [50, 99])
+    return float(p50), float(p99), pacer.at_deadline / max(1, pacer.when_ready + pacer.at_deadline)
+
+
+def _all_online(client: httpx.Client, fusion_url: str) -> bool:
+    try:
+        nodes = client.get(fusion_url + "fusion/status").json()["sensors"]
+    except httpx.HTTPError:  # busy starting up (a dozen processes importing on two cores)
+        return False
+    return all(n["online"] for n in nodes)
+
+
+def _delivery(
+    client: httpx.Client, urls: dict[str, str], fusion_status: dict[str, Any]
+) -> tuple[dict[str, int], dict[str, int]]:
+    """Per sensor: the frames the fusion service had taken (its status) and the frames the
+    sensor had served up to the last of those (by frame number, so the frames on their way
+    at the moment of asking count on neither side)."""
+    got, pushed = {}, {}
+    for node in fusion_status["sensors"]:
+        sid = node["sensor_id"]
+        status = client.get(
+            urls[sid] + "status", params={"through": node["last_frame_number"]}
+        ).json()
+        through = status["frames_pushed_through"]
+        if through is None:
+            raise ErgotrackError(f"the fusion service is more than a buffer behind {sid}")
+        got[sid], pushed[sid] = node["frames"], through
+    return got, pushed
+
+
 def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResult:
     """Start the processes, measure, stop them."""
     if not 2 <= sensors <= 12:
@@ -149,6 +237,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         rec = simulate_preset("ring-10", seconds=60, seed=seed, count=sensors)
     assert rec.truth is not None
     json_us, turtle_us = serialisation_us(rec)
+    paced = paced_wait(rec)
     procs: dict[str, subprocess.Popen[bytes]] = {}
     with tempfile.TemporaryDirectory(prefix="ergotrack-bench-") as tmp:
         folder = Path(tmp)
@@ -187,9 +276,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
             _wait_http(furl + "fusion/status", 60)
             with httpx.Client(timeout=5) as client:
                 deadline = time.monotonic() + 30
-                while not all(
-                    n["online"] for n in client.get(furl + "fusion/status").json()["sensors"]
-                ):
+                while not _all_online(client, furl):
                     if time.monotonic() > deadline:
                         raise ErgotrackError("the fusion service did not see every sensor online")
                     time.sleep(0.2)
@@ -198,19 +285,13 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
                 first = urls[ids[0]]
                 base = _read_latencies(client, first, 3.0, _offset_ns(client, first))
                 # The measured window.
-                pushed0 = {
-                    s: client.get(u + "status").json()["frames_pushed"] for s, u in urls.items()
-                }
                 st0 = client.get(furl + "fusion/status").json()
-                got0 = {n["sensor_id"]: n["frames"] for n in st0["sensors"]}
+                got0, pushed0 = _delivery(client, urls, st0)
                 cpu0 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
                 t0 = time.monotonic()
                 lat = _read_latencies(client, furl, seconds / 2)
-                pushed1 = {
-                    s: client.get(u + "status").json()["frames_pushed"] for s, u in urls.items()
-                }
                 st1 = client.get(furl + "fusion/status").json()
-                got1 = {n["sensor_id"]: n["frames"] for n in st1["sensors"]}
+                got1, pushed1 = _delivery(client, urls, st1)
                 cpu1 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
                 wall = time.monotonic() - t0
                 # Fault: kill one sensor, restart it a second later on the same port.
@@ -239,6 +320,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
                             break
                     time.sleep(0.02)
                 lat += _read_latencies(client, furl, seconds / 2)
+                st2 = client.get(furl + "fusion/status").json()
         finally:
             for p in procs.values():
                 p.terminate()
@@ -248,6 +330,18 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
                 except subprocess.TimeoutExpired:
                     p.kill()
     served = sum(pushed1[s] - pushed0[s] for s in ids)
+
+    def trouble(st: dict[str, Any]) -> tuple[int, int]:
+        nodes = [n for n in st["sensors"] if n["sensor_id"] != victim]
+        return (
+            sum(sum(n["rejected"].values()) for n in nodes),
+            sum(n["went_offline"] for n in nodes),
+        )
+
+    (rej0, off0), (rej2, off2) = trouble(st0), trouble(st2)
+    timing0, timing = st0["timing"], st1["timing"]
+    fused_n0 = timing0["when_ready"] + timing0["at_deadline"]
+    fused_n = timing["when_ready"] + timing["at_deadline"]
     fused_in = sum(got1.get(s, 0) - got0.get(s, 0) for s in ids)
     sensor_cpu = [(cpu1[s] - cpu0[s]) / wall for s in ids]
     return ServicesResult(
@@ -265,6 +359,18 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
         fault_recovery_s=recovery,
         fused_frames_read=len(lat),
         fused_hz=(st1["fused_frames"] - st0["fused_frames"]) / wall,
+        rejected_answers=rej2 - rej0,
+        went_offline=off2 - off0,
+        due_ms_p50=timing["due_ms_p50"],
+        due_ms_p99=timing["due_ms_p99"],
+        service_ms_p50=timing["service_ms_p50"],
+        service_ms_p99=timing["service_ms_p99"],
+        at_deadline_share=(timing["at_deadline"] - timing0["at_deadline"])
+        / max(1, fused_n - fused_n0),
+        skipped_instants=timing["skipped"] - timing0["skipped"],
+        paced_due_ms_p50=paced[0],
+        paced_due_ms_p99=paced[1],
+        paced_at_deadline_share=paced[2],
     )
 
 

@@ -26,6 +26,7 @@ import asyncio
 import contextlib
 import dataclasses
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +38,7 @@ from fastapi import Depends, FastAPI, Header, HTTPException, Query
 from pydantic import BaseModel, Field
 
 from tracking.body import Joint, SensorFrame, TrackingState
+from tracking.conventions import NS_PER_S
 from tracking.errors import ErgotrackError
 from tracking.export.options import ExportOptions, open_exporters
 from tracking.fusion.engine import FusedFrame, FusionConfig, FusionEngine
@@ -45,6 +47,8 @@ from tracking.registration.extrinsics import Extrinsics, save_extrinsics
 from tracking.registration.monitor import MovedCameraMonitor
 from tracking.registration.pairing import ClockMode
 from tracking.registration.pipeline import RegistrationConfig, register
+from tracking.services.json_repr import FrameArrays
+from tracking.services.pacing import FusionPacer
 from tracking.services.poller import SensorPoller
 from tracking.services.sensor_app import ServiceSettings, create_sensor_app
 
@@ -170,6 +174,9 @@ class FusionSource:
         self.moved: list[str] = []
         self._subscribers: list[asyncio.Queue[SensorFrame]] = []
         self._arrived = asyncio.Event()
+        self.pacer: FusionPacer | None = None
+        #: (instant to fusing, fusing to readable) ns of the last fused frames.
+        self._timing: deque[tuple[int, int]] = deque(maxlen=300)
         path = settings.extrinsics_path
         if path is not None and path.exists():
             from tracking.registration.extrinsics import load_extrinsics
@@ -185,6 +192,7 @@ class FusionSource:
         # Every sensor's view is kept so the monitor can compare the cameras' necks.
         config = dataclasses.replace(self.settings.fusion, keep_views=True)
         self.engine = FusionEngine(extrinsics.cam_to_world(), config=config)
+        self.pacer = FusionPacer(int(NS_PER_S / self.settings.rate_hz), config.align.delay_ns)
         ids = tuple(extrinsics.sensors)
         baseline = self.settings.monitor_baseline_mm
         self.monitor = (
@@ -220,13 +228,27 @@ class FusionSource:
         self._subscribers.append(queue)
         return queue
 
-    def _on_frame(self, sensor_id: str, frame: SensorFrame, t_ref: int) -> None:
+    def _on_frame(self, sensor_id: str, frame: FrameArrays, t_ref: int) -> None:
         self.frames_in += 1
-        on_ref = SensorFrame(sensor_id, frame.frame_number, t_ref, frame.bodies, frame.floor_plane)
         if self.capture is not None and not self.capture.done:
+            sf = frame.to_sensor_frame()
+            on_ref = SensorFrame(sensor_id, frame.frame_number, t_ref, sf.bodies, sf.floor_plane)
             self.capture.frames.setdefault(sensor_id, []).append(on_ref)
-        if self.engine is not None:
-            self.engine.push(on_ref)
+        engine, pacer = self.engine, self.pacer
+        if engine is not None and pacer is not None:
+            # Arrays straight into the engine: no Body per body on the way.
+            engine.push_arrays(
+                sensor_id,
+                frame.frame_number,
+                t_ref,
+                frame.tracking_id,
+                frame.positions,
+                frame.states,
+                frame.orientations,
+                frame.confidence,
+            )
+            if sensor_id in engine.sensor_ids:
+                pacer.observe(sensor_id, t_ref - engine.config.align.latency_ns)
             self._arrived.set()
 
     async def run(self, push: Callable[[SensorFrame], object]) -> None:
@@ -250,20 +272,21 @@ class FusionSource:
                     exporter.close()
 
     async def _fuse_loop(self, push: Callable[[SensorFrame], object]) -> None:
-        # Fuse as soon as new data moves the live instant on by most of a period: waiting for
-        # a fixed tick would add up to a period of latency.
-        min_step = int(0.8e9 / self.settings.rate_hz)
-        last = -(2**62)
+        # Each instant is fused the moment it is due (:mod:`~tracking.services.pacing`): when
+        # the last live sensor's frame after it arrives, or when the delay has passed. A fixed
+        # timer would add up to a period of latency on top of the delay.
         while True:
-            await self._arrived.wait()
             self._arrived.clear()
-            engine = self.engine
-            if engine is None:
+            engine, pacer = self.engine, self.pacer
+            t, wake = (None, None) if pacer is None else pacer.due(time.time_ns())
+            if t is None or engine is None or pacer is None:
+                timeout = None if wake is None else max(0.0, (wake - time.time_ns()) / NS_PER_S)
+                with contextlib.suppress(TimeoutError):
+                    async with asyncio.timeout(timeout):
+                        await self._arrived.wait()
                 continue
-            t = engine.live_instant()
-            if t is None or t - last < min_step:
-                continue
-            last = t
+            start = time.time_ns()
+            pacer.fused(t)
             fused = engine.fuse(t)
             self._watch(fused)
             frame = fused.to_sensor_frame()
@@ -273,6 +296,10 @@ class FusionSource:
                 if q.full():
                     q.get_nowait()
                 q.put_nowait(frame)
+            self._timing.append((start - t, time.time_ns() - start))
+            # Let the frames, the readers and the status in before the next instant: behind
+            # (a busy machine), instants are due back to back and would starve them.
+            await asyncio.sleep(0)
 
     async def register(self, seconds: float) -> None:
         """Capture ``seconds`` of walking, then register (in a worker thread)."""
@@ -304,7 +331,29 @@ class FusionSource:
             "fused_frames": self.fused_frames,
             "camera_moved": list(self.moved),
             "issues": [] if engine is None else engine.issues.to_list(),
+            "timing": self.timing(),
         }
+
+    def timing(self) -> dict[str, Any]:
+        """Where the latency of the last 300 fused frames went (ms, median and 99th
+        percentile): ``due``, from the instant a frame represents to its fusing starting (the
+        wait for the sensors' frames after it, their transport, and any queueing in this
+        process); ``service``, fusing and publishing it (this process's own cost per frame).
+        ``when_ready`` / ``at_deadline``: frames fused once every live sensor had a frame
+        after the instant, or when the delay ran out without one; ``skipped``: instants never
+        fused because the service had fallen more than three periods behind."""
+        pacer = self.pacer
+        out: dict[str, Any] = {
+            "when_ready": 0 if pacer is None else pacer.when_ready,
+            "at_deadline": 0 if pacer is None else pacer.at_deadline,
+            "skipped": 0 if pacer is None else pacer.skipped,
+        }
+        if self._timing:
+            a = np.array(self._timing, dtype=np.float64) / 1e6
+            for k, name in enumerate(("due", "service")):
+                p50, p99 = np.percentile(a[:, k], [50, 99])
+                out[f"{name}_ms_p50"], out[f"{name}_ms_p99"] = round(p50, 3), round(p99, 3)
+        return out
 
 
 class Anchor(BaseModel):
@@ -339,7 +388,7 @@ def create_fusion_app(
     tasks: set[asyncio.Task[None]] = set()
 
     @app.get("/fusion/status")
-    def status() -> dict[str, Any]:
+    async def status() -> dict[str, Any]:
         return source.status()
 
     @app.post("/registration/start", dependencies=control)

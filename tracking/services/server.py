@@ -3,16 +3,25 @@ background thread (tests and benchmarks use the thread)."""
 
 from __future__ import annotations
 
+import cProfile
 import errno
+import gc
+import os
+import signal
 import socket
 import threading
 import time
+from pathlib import Path
 from types import TracebackType
 
 import uvicorn
 from fastapi import FastAPI
 
 from tracking.errors import ErgotrackError
+
+#: Seconds a stopping server waits for open responses (streams last up to 10 s) before it
+#: cancels them.
+GRACEFUL_S = 2
 
 
 class PortInUseError(ErgotrackError):
@@ -34,9 +43,39 @@ def check_port_free(host: str, port: int) -> None:
 
 
 def serve(app: FastAPI, host: str, port: int) -> None:
-    """Serve ``app`` in the foreground until interrupted."""
+    """Serve ``app`` in the foreground until interrupted. With ``ERGOTRACK_PROFILE=DIR`` in
+    the environment the whole run is profiled (cProfile) into ``DIR/PORT-PID.prof``."""
     check_port_free(host, port)
-    uvicorn.run(app, host=host, port=port, log_level="warning")
+    # Everything made so far (modules, the app, a source's recording) lives as long as the
+    # service: out of the collector's sight, so that a full collection, which would otherwise
+    # walk those ~200 000 objects for about 100 ms and stall every frame meanwhile, walks only
+    # what the service makes while it runs.
+    gc.collect()
+    gc.freeze()
+
+    def run() -> None:
+        uvicorn.run(
+            app, host=host, port=port, log_level="warning", timeout_graceful_shutdown=GRACEFUL_S
+        )
+
+    profile_dir = os.environ.get("ERGOTRACK_PROFILE")
+    if not profile_dir:
+        run()
+        return
+
+    def stop(signum: int, frame: object) -> None:
+        raise SystemExit(0)
+
+    # uvicorn re-raises SIGTERM once it has stopped: exit through Python so the profile is
+    # written (the benchmark stops its services with SIGTERM).
+    signal.signal(signal.SIGTERM, stop)
+    profile = cProfile.Profile()
+    profile.enable()
+    try:
+        run()
+    finally:
+        profile.disable()
+        profile.dump_stats(Path(profile_dir) / f"{port}-{os.getpid()}.prof")
 
 
 class BackgroundServer:
@@ -45,7 +84,14 @@ class BackgroundServer:
     def __init__(self, app: FastAPI, host: str = "127.0.0.1", port: int = 0) -> None:
         check_port_free(host, port)
         self._server = uvicorn.Server(
-            uvicorn.Config(app, host=host, port=port, log_level="warning", lifespan="on")
+            uvicorn.Config(
+                app,
+                host=host,
+                port=port,
+                log_level="warning",
+                lifespan="on",
+                timeout_graceful_shutdown=GRACEFUL_S,
+            )
         )
         self._thread = threading.Thread(target=self._server.run, daemon=True)
         self.host = host
