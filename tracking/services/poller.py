@@ -18,10 +18,8 @@ engine takes arrays; a :class:`~tracking.body.Body` per body would cost more tha
 from __future__ import annotations
 
 import asyncio
-import importlib.util
 import json
 import logging
-import sys
 import time
 from collections import Counter, deque
 from collections.abc import Callable
@@ -37,13 +35,6 @@ from tracking.services.sensor_app import NDJSON
 from tracking.sync import OffsetSample, best_offset, ntp_sample
 
 log = logging.getLogger(__name__)
-
-# httpcore tries ``import sniffio`` for every lock it makes, several per request; without
-# sniffio installed, each failed import searches the whole module path again (a tenth of the
-# poller's time in a profile). Recording the absence once makes it fail at once; httpcore
-# then assumes asyncio, which is what runs here.
-if "sniffio" not in sys.modules and importlib.util.find_spec("sniffio") is None:
-    sys.modules["sniffio"] = None  # type: ignore[assignment]
 
 #: A frame whose timestamp disagrees with its frame number by more than this is a clock jump.
 CLOCK_JUMP_NS = 250_000_000
