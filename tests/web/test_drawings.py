@@ -13,9 +13,9 @@ from sqlmodel import Session, col, select
 from tests.web.conftest import STATION, WORKER, add_user, login
 from tests.web.test_sessions_assessments import upload
 from web.analysis import service as views
-from web.analysis.drawn import Drawings
 from web.analysis.models import SessionAnalysis
 from web.app import create_app
+from web.kept import Kept
 from web.settings import Settings
 
 
@@ -182,7 +182,7 @@ def test_sessions_list_names_station_and_worker(expert: TestClient, recording_fi
 
 
 def test_drawings_are_bounded_least_recently_used_first() -> None:
-    drawings = Drawings(max_items=2)
+    drawings: Kept[str] = Kept(max_items=2)
     made: list[str] = []
 
     def draw(key: str) -> str:

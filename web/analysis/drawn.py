@@ -7,24 +7,21 @@ under a key made from exactly the stored data it is drawn from: the SHA-256 of t
 (:func:`content_key`), or the recording file's own SHA-256 for a session not analysed. An
 analysis that changes (analysed again after new task marks or a station edit) has a new key and
 is drawn again, whichever code path or server process changed it; an old drawing can never be
-served for it. At most :data:`MAX_DRAWINGS` drawings are kept, the least recently used dropped.
+served for it. At most :data:`MAX_DRAWINGS` drawings are kept (:class:`web.kept.Kept`), the
+least recently used dropped.
 """
 
 from __future__ import annotations
 
 import hashlib
-import threading
-from collections import OrderedDict
-from collections.abc import Callable, Hashable
-from typing import Any, TypeVar
+from typing import Any
 
 import sqlalchemy as sa
 from sqlalchemy.orm import defer
 from sqlmodel import Session, col
 
 from web.analysis.models import SessionAnalysis
-
-T = TypeVar("T")
+from web.kept import Kept
 
 #: Drawings kept (a session's three plots and its key frames are four; ~10–20 KiB each).
 MAX_DRAWINGS = 1024
@@ -35,44 +32,8 @@ _DRAWN_FROM = ("status", "result", "timeline", "key_frames", "frame")
 _DRAWING_ONLY = ("timeline", "key_frames")
 
 
-class Drawings:
-    """A bounded, thread-safe least-recently-used store of drawings (one per app process)."""
-
-    def __init__(self, max_items: int = MAX_DRAWINGS) -> None:
-        self.max_items = max_items
-        self._items: OrderedDict[Hashable, Any] = OrderedDict()
-        self._lock = threading.Lock()
-        #: Drawings made and found (for tests and the benchmark's notes).
-        self.misses = 0
-        self.hits = 0
-
-    def get(self, key: Hashable, draw: Callable[[], T]) -> T:
-        """The drawing under ``key``, made by ``draw()`` if it is not kept (two threads may
-        both draw it at once; either result is the same)."""
-        with self._lock:
-            if key in self._items:
-                self._items.move_to_end(key)
-                self.hits += 1
-                return self._items[key]
-            self.misses += 1
-        value = draw()
-        with self._lock:
-            self._items[key] = value
-            self._items.move_to_end(key)
-            while len(self._items) > self.max_items:
-                self._items.popitem(last=False)
-        return value
-
-    def clear(self) -> None:
-        with self._lock:
-            self._items.clear()
-
-    def __len__(self) -> int:
-        return len(self._items)
-
-
 #: The process's drawings (uvicorn workers each have their own; keys are content, so they agree).
-DRAWINGS = Drawings()
+DRAWINGS: Kept[Any] = Kept(MAX_DRAWINGS)
 
 
 def content_key(texts: tuple[str | None, ...]) -> str:
