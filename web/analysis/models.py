@@ -36,4 +36,8 @@ class SessionAnalysis(SQLModel, table=True):
     key_frames: list[dict[str, Any]] = json_column(default=list)
     #: ``{"up": [x, y, z], "floor_offset_m": d}`` of the analysed frame.
     frame: dict[str, Any] = json_column(default=dict)
+    #: The analysed skeleton for playback (``web.analysis.skeleton_file``): its file, relative
+    #: to the recordings folder, and that file's SHA-256; empty when none is stored.
+    skeleton_file: str = Field(default="", max_length=255)
+    skeleton_sha256: str = Field(default="", max_length=64)
     created_at: datetime = created_at()

@@ -8,7 +8,9 @@ a ``failed`` analysis with the reason; the session itself is kept either way.
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -18,8 +20,9 @@ from tracking.errors import ErgotrackError
 from tracking.recording import Recording
 from web import crud
 from web._columns import jsonable
+from web.analysis import skeleton_file
 from web.analysis.drawn import DRAWINGS, analysis_for_view
-from web.analysis.engine import TaskMark, analyse_recording, tracked_share
+from web.analysis.engine import Skeleton, TaskMark, analyse_recording, tracked_share
 from web.analysis.models import SessionAnalysis
 from web.audit.service import record
 from web.auth.models import User
@@ -51,16 +54,21 @@ def analyse_session(
     *,
     user: User,
     recording: Recording,
+    recordings_dir: Path,
     poses: Poses = (None, ""),
 ) -> SessionAnalysis:
     """(Re-)analyse ``row`` and store the result (replacing an older one), audited.
 
     ``poses``: camera poses ``{sensor: cam_to_world}`` and where they come from (an accepted
     registration); without them a simulated recording's true poses are used, else no fusion.
+    The analysed skeleton is stored for playback in ``recordings_dir``
+    (``web.analysis.skeleton_file``), replacing the one of an older analysis; a failed
+    analysis removes it.
     """
     station = crud.get_or_404(session, Station, row.station_id)
     worker = crud.get_or_404(session, Worker, row.worker_id)
     values: dict[str, Any]
+    written: Path | None = None
     try:
         r = analyse_recording(
             recording,
@@ -79,6 +87,7 @@ def analyse_session(
             "key_frames": jsonable(r.key_frames),
             "frame": {"up": list(r.skeleton.up), "floor_offset_m": r.skeleton.floor_offset_m},
         }
+        written, values = _skeleton_written(recordings_dir, row, r.skeleton, recording, values)
     except ErgotrackError as exc:
         values = _failed(str(exc), recording)
     except Exception as exc:  # an engine bug must not lose the imported session
@@ -89,6 +98,14 @@ def analyse_session(
         setattr(stored, key, value)
     stored.station_version = station.version
     stored.created_at = utcnow()
+    final = recordings_dir / skeleton_file.relative_path(row.id)  # type: ignore[arg-type]
+    # In place before the commit, so another app process reading the new row finds the new
+    # file; should the commit fail, the old row's SHA-256 no longer matches and playback
+    # falls back to the recording (logged), never a wrong skeleton.
+    if written is not None:
+        os.replace(written, final)
+    else:  # failed, or not written: no stale skeleton of an older analysis stays
+        final.unlink(missing_ok=True)
     session.add(stored)
     session.flush()
     record(
@@ -104,8 +121,30 @@ def analyse_session(
     return stored
 
 
+def _skeleton_written(
+    recordings_dir: Path,
+    row: RecordingSession,
+    skeleton: Skeleton,
+    recording: Recording,
+    values: dict[str, Any],
+) -> tuple[Path | None, dict[str, Any]]:
+    """Write the analysed skeleton to a temporary file: (its path, ``values`` naming it). A
+    file that cannot be written is logged and left out (playback then uses the recording)."""
+    offset = skeleton_file.recording_offset_s(recording, skeleton.series)
+    name = skeleton_file.relative_path(row.id)  # type: ignore[arg-type]
+    folder = (recordings_dir / name).parent
+    try:
+        path, sha = skeleton_file.write_temporary(folder, skeleton, offset)
+    except (OSError, ErgotrackError) as exc:
+        log.warning("session %s: analysed skeleton not stored for playback (%s)", row.id, exc)
+        return None, values | {"skeleton_file": "", "skeleton_sha256": ""}
+    return path, values | {"skeleton_file": name, "skeleton_sha256": sha}
+
+
 def _failed(reason: str, recording: Recording) -> dict[str, Any]:
     return {
+        "skeleton_file": "",
+        "skeleton_sha256": "",
         "status": "failed",
         "error": reason,
         "skeleton": "",

@@ -1,24 +1,28 @@
-"""Playback of a session: the analysed skeleton's joints per frame, from the stored recording.
+"""Playback of a session: the analysed skeleton's joints per frame.
 
-The skeleton is the one the analysis uses (:func:`web.analysis.engine.worker_skeleton`: fused
+The skeleton is the one the analysis used (:func:`web.analysis.engine.worker_skeleton`: fused
 in the world frame, or one camera's track levelled onto its floor by
 :func:`tracking.registration.floor.cam_to_floor`, so ``y`` is up and the floor is ``y = 0``
 either way). Times are seconds from the skeleton's first frame, the time axis of the angle
-and score plots. Choosing the skeleton reads the whole file and may fuse several cameras
-(seconds), so the last :data:`CACHE_SIZE` are kept in memory per process, keyed by the file
-and the camera poses used; segment measurements (``web.workers``) use the same skeleton.
+and score plots. The analysis stores it as a recording file
+(:mod:`web.analysis.skeleton_file`), read here directly; for an analysis without one (stored
+before, or failed to write) or whose file is missing or damaged, the reason is logged and the
+skeleton is chosen again from the session's recording (reading the whole file, perhaps fusing
+several cameras: seconds). The last :data:`CACHE_SIZE` are kept in memory per process
+(:class:`web.kept.Kept`), keyed by the file they come from; segment measurements
+(``web.workers``) use the same skeleton.
 """
 
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
+import logging
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from sqlmodel import Session
+import sqlalchemy as sa
+from sqlmodel import Session, col
 
 from ergonomics.angles.body import WORLD_UP
 from tracking.body import BONES, TrackingState
@@ -26,12 +30,17 @@ from tracking.conventions import NS_PER_S
 from tracking.errors import ErgotrackError
 from tracking.recording import read_recording
 from tracking.registration.floor import cam_to_floor
+from web.analysis import skeleton_file
 from web.analysis.engine import Skeleton, worker_skeleton
+from web.analysis.models import SessionAnalysis
 from web.errors import Conflict, Invalid
+from web.kept import Kept
 from web.rig import service as rig_service
 from web.sessions.models import RecordingSession
 from web.sessions.service import stored_path
 from web.settings import Settings
+
+log = logging.getLogger(__name__)
 
 #: Most frames one ``/frames`` answer carries (about 1 MB of JSON).
 MAX_FRAMES = 5000
@@ -45,7 +54,8 @@ class Playback:
 
     ``positions``: ``(T, 25, 3)`` float32 metres, ``y`` up, floor at 0 (world when fused);
     ``t_s``: ``(T,)`` seconds from the first frame; ``recording_offset_s``: when that first
-    frame is, in seconds from the recording's start (the tracking plot's time axis).
+    frame is, in seconds from the recording's start (the tracking plot's time axis);
+    ``source``: ``"stored"`` (the analysis' skeleton file) or ``"recording"`` (chosen again).
     """
 
     skeleton: Skeleton
@@ -53,46 +63,69 @@ class Playback:
     t_s: npt.NDArray[np.float64]
     frame: str
     recording_offset_s: float
+    source: str
 
 
-_cache: OrderedDict[tuple[str, str], Playback] = OrderedDict()
-_lock = threading.Lock()
+#: The process's playbacks, by the file they come from.
+PLAYBACKS: Kept[Playback] = Kept(CACHE_SIZE)
 
 
 def playback_of(session: Session, settings: Settings, row: RecordingSession) -> Playback:
     """The skeleton of ``row`` (cached; 409 when the recording holds none to play back)."""
+    stored = session.execute(
+        sa.select(col(SessionAnalysis.skeleton_file), col(SessionAnalysis.skeleton_sha256)).where(
+            col(SessionAnalysis.session_id) == row.id
+        )
+    ).first()
+    if stored is not None and stored[0]:
+        name, sha = stored
+        path = settings.recordings_dir / name
+        try:
+            return PLAYBACKS.get(("stored", sha), lambda: _from_stored(path, sha))
+        except skeleton_file.StoredSkeletonError as exc:
+            why = str(exc)
+    else:
+        why = "its analysis stored no skeleton file" if stored else "it has no analysis"
+    log.warning("session %s: playback from the recording (slow): %s", row.id, why)
     sensor_ids = [s["sensor_id"] for s in row.summary.get("sensors", [])]
     poses, label = rig_service.poses_for(session, sensor_ids)
-    key = (row.file_sha256, label)
-    with _lock:
-        if key in _cache:
-            _cache.move_to_end(key)
-            return _cache[key]
+    return PLAYBACKS.get(
+        ("recording", row.file_sha256, label),
+        lambda: _from_recording(settings, row, poses, label),
+    )
+
+
+def _from_stored(path: Any, sha: str) -> Playback:
+    skeleton, offset_s = skeleton_file.read_skeleton(path, sha)
+    return _playback(skeleton, offset_s, "stored")
+
+
+def _from_recording(settings: Settings, row: RecordingSession, poses: Any, label: str) -> Playback:
     recording = read_recording(stored_path(settings, row))
     try:
         skeleton = worker_skeleton(recording, poses, label)
     except ErgotrackError as exc:
         raise Conflict(f"session {row.id} has no skeleton to play back: {exc}") from None
+    offset_s = skeleton_file.recording_offset_s(recording, skeleton.series)
+    return _playback(skeleton, offset_s, "recording")
+
+
+def _playback(skeleton: Skeleton, offset_s: float, source: str) -> Playback:
     series = skeleton.series
     world = tuple(skeleton.up) == WORLD_UP and skeleton.floor_offset_m == 0.0
     cam_to_level = np.eye(4) if world else cam_to_floor(skeleton.up, skeleton.floor_offset_m)
     pos = np.asarray(series.positions, dtype=np.float64)
     # float32 as stored (sub-micrometre at 5 m): a long session is held in memory
     positions = (pos @ cam_to_level[:3, :3].T + cam_to_level[:3, 3]).astype(np.float32)
-    start = min(int(s.timestamp_ns.min()) for s in recording.streams.values() if s.n_frames)
     t0 = int(series.timestamp_ns[0])
-    playback = Playback(
+    return Playback(
         skeleton=skeleton,
         positions=positions,
         t_s=(np.asarray(series.timestamp_ns) - t0) / NS_PER_S,
         frame="world" if world else "camera space levelled onto the camera's floor (y up)",
-        recording_offset_s=max(0.0, (t0 - start) / NS_PER_S),
+        recording_offset_s=offset_s,
+        source=source,
     )
-    with _lock:
-        _cache[key] = playback
-        while len(_cache) > CACHE_SIZE:
-            _cache.popitem(last=False)
-    return playback
 
 
 def frames(
@@ -136,6 +169,7 @@ def frames(
         "duration_s": duration,
         "n_frames": int(t.size),
         "recording_offset_s": playback.recording_offset_s,
+        "source": playback.source,
         "start_s": start_s,
         "stop_s": stop,
         "step": step,

@@ -135,7 +135,7 @@ def import_recording(
         notes=notes,
         user=user,
     )
-    analyse(session, row, recording, user=user)
+    analyse(session, settings, row, recording, user=user)
     return row
 
 
@@ -175,7 +175,7 @@ def import_live(
             )
     finally:
         path.unlink(missing_ok=True)
-    analyse(session, row, stored, user=user)
+    analyse(session, settings, row, stored, user=user)
     return row
 
 
@@ -185,12 +185,22 @@ def check_refs(session: Session, station_id: int, worker_id: int) -> tuple[Stati
 
 
 def analyse(
-    session: Session, row: RecordingSession, recording: Recording, *, user: User
+    session: Session,
+    settings: Settings,
+    row: RecordingSession,
+    recording: Recording,
+    *,
+    user: User,
 ) -> SessionAnalysis:
     """Analyse the session's recording and store the result (see ``web.analysis``)."""
     poses = rig_service.poses_for(session, recording.streams)
     return analysis_service.analyse_session(
-        session, row, user=user, recording=recording, poses=poses
+        session,
+        row,
+        user=user,
+        recording=recording,
+        recordings_dir=settings.recordings_dir,
+        poses=poses,
     )
 
 
@@ -199,7 +209,7 @@ def reanalyse(
 ) -> SessionAnalysis:
     """Analyse again from the stored file (after the station or the task marks changed)."""
     _not_frozen(session, row)
-    return analyse(session, row, read_recording(stored_path(settings, row)), user=user)
+    return analyse(session, settings, row, read_recording(stored_path(settings, row)), user=user)
 
 
 def _not_frozen(session: Session, row: RecordingSession) -> None:
