@@ -138,8 +138,14 @@ def services(
 
 @app.command("web")
 @cli_errors
-def web(json_path: JsonOption = None) -> None:
+def web(
+    json_path: JsonOption = None,
+    workers: Annotated[
+        int,
+        typer.Option(min=1, max=32, help="Server processes the app runs as (serve --workers)."),
+    ] = 2,  # web.bench.WORKERS, as `python -m web bench` (not imported here: it loads the app)
+) -> None:
     """Page and API latency with 10,000 sessions in the database, and PDF render time."""
     from web.bench import bench_web
 
-    bench_web(json_path, console=console)
+    bench_web(json_path, console=console, workers=workers)
