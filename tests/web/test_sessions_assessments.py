@@ -30,7 +30,8 @@ def upload(client: TestClient, path: Path, sid: int, wid: int) -> object:
 
 
 def stored_files(app: FastAPI) -> list[Path]:
-    return sorted(app.state.settings.recordings_dir.iterdir())
+    """The recording files (the analysed skeletons for playback lie in ``analysed/``)."""
+    return sorted(p for p in app.state.settings.recordings_dir.iterdir() if p.is_file())
 
 
 def test_import_a_recording(app: FastAPI, expert: TestClient, recording_file: Path) -> None:
@@ -41,6 +42,8 @@ def test_import_a_recording(app: FastAPI, expert: TestClient, recording_file: Pa
     assert body["n_sensors"] == 2 and body["n_frames"] == 180
     assert body["duration_s"] == pytest.approx(89 / 30, rel=1e-3)
     assert [p.name for p in stored_files(app)] == [f"{body['file_sha256']}.etrec"]
+    analysed = app.state.settings.recordings_dir / "analysed"
+    assert [p.name for p in analysed.iterdir()] == [f"session-{body['id']}.etrec"]
     page = expert.get(f"/sessions/{body['id']}")
     assert page.status_code == 200 and "<svg" in page.text and "k1" in page.text
     svg = expert.get(f"/api/sessions/{body['id']}/plots/tracking.svg")
