@@ -16,6 +16,7 @@ targets and lift descriptions come from a TOML file (``ergonomics analyze --stat
     start_s = 12.0
     end_s = 30.0
     load_kg = 1.5
+    force_n = 40.0             # scored with the load as max(load_kg, force_n / g)
     load_pattern = "repeated"  # intermittent | static | repeated
 
     [[lift]]
@@ -48,8 +49,9 @@ from pathlib import Path
 from typing import Any, Literal, TypeVar, Union, get_args, get_origin
 
 import numpy as np
+import scipy.constants
 
-from ergonomics.provenance import Sourced, entered
+from ergonomics.provenance import Sourced, derived, entered
 from tracking.errors import ValidationError
 
 LoadPattern = Literal["intermittent", "static", "repeated"]
@@ -59,6 +61,12 @@ Duration = Literal["short", "moderate", "long"]
 Gender = Literal["m", "f"]
 
 MAX_LOAD_KG = 1000.0
+#: Largest action force accepted, N.
+MAX_FORCE_N = 10_000.0
+#: Standard acceleration of gravity, m/s² (CGPM 1901, ISO 80000-3): force N -> load kg.
+STANDARD_GRAVITY: float = scipy.constants.g
+#: The provenance note of a load scored from the entered force.
+FROM_FORCE = "derived from entered force"
 
 
 @dataclass(frozen=True)
@@ -73,7 +81,16 @@ class TaskInput:
         The window in seconds from the start of the recording (``None``: from the start / to
         the end).
     load_kg
-        Mass handled or force expressed as kg (RULA force/load, REBA load, OWAS load). 0.
+        Mass handled, kg. 0. Scored with ``force_n`` as :attr:`scored_load_kg`.
+    force_n
+        Action force exerted, N. 0. RULA (McAtamney & Corlett 1993, "force/load", steps 8/15)
+        and REBA (Hignett & McAtamney 2000, "load/force") rate a load or a force in one item,
+        in kg, and the OWAS load class is "load or force" (see
+        ``/work/shared/reference/ergonomics-methods.md`` 2.1.4, 2.2.3, 2.3): the force is
+        scored as the mass whose weight it equals, ``force_n / g`` with the standard gravity
+        ``g`` = 9.80665 m/s² (``scipy.constants.g``; CGPM 1901), and the larger of the two is
+        scored (:attr:`scored_load_kg`). Not a lift (NIOSH) and not an EAWS section 3 load
+        (forces are EAWS section 2, entered as points).
     load_pattern
         ``intermittent`` (default), ``static`` or ``repeated`` (RULA force/load).
     shock
@@ -105,6 +122,7 @@ class TaskInput:
     start_s: float | None = None
     end_s: float | None = None
     load_kg: float = 0.0
+    force_n: float = 0.0
     load_pattern: LoadPattern = "intermittent"
     shock: bool = False
     coupling: RebaCoupling = "good"
@@ -121,6 +139,7 @@ class TaskInput:
 
     def __post_init__(self) -> None:
         _check_load("load_kg", self.load_kg)
+        _check_force("force_n", self.force_n)
         if self.start_s is not None and self.end_s is not None and self.end_s <= self.start_s:
             raise ValidationError(
                 f"task {self.name!r}: end_s ({self.end_s}) must be after start_s ({self.start_s})"
@@ -129,6 +148,27 @@ class TaskInput:
     def sourced(self, name: str) -> Sourced[Any]:
         """Field ``name`` with its provenance (entered, or entered default)."""
         return entered(getattr(self, name), "" if name in self.entered_fields else "default")
+
+    @property
+    def force_decides(self) -> bool:
+        """Whether the force, as kg (``force_n / g``), outweighs the load."""
+        return self.force_n / STANDARD_GRAVITY > self.load_kg
+
+    @property
+    def scored_load_kg(self) -> float:
+        """The load RULA, REBA and OWAS score: ``max(load_kg, force_n / g)``, kg."""
+        return max(self.load_kg, self.force_n / STANDARD_GRAVITY)
+
+    def scored_load(self) -> Sourced[float]:
+        """:attr:`scored_load_kg` with its provenance: derived from the entered force where
+        the force decides, else the entered load."""
+        if self.force_decides:
+            return derived(
+                self.scored_load_kg,
+                f"{FROM_FORCE} ({self.force_n:g} N / {STANDARD_GRAVITY:g} m/s² > "
+                f"{self.load_kg:g} kg load)",
+            )
+        return self.sourced("load_kg")
 
 
 @dataclass(frozen=True)
@@ -243,6 +283,13 @@ class StationInput:
                     f"posture {p.name!r}: no [[task]] named {p.task!r}; "
                     f"tasks: {', '.join(sorted(names)) or 'none'}"
                 )
+
+
+def _check_force(name: str, value: float) -> None:
+    if not isinstance(value, int | float) or isinstance(value, bool) or not np.isfinite(value):
+        raise ValidationError(f"{name}: expected a number of N, got {value!r}")
+    if value < 0 or value > MAX_FORCE_N:
+        raise ValidationError(f"{name}: a force of {value} N is outside 0..{MAX_FORCE_N:g} N")
 
 
 def _check_load(name: str, value: float) -> None:

@@ -42,7 +42,7 @@ from ergonomics.angles.body import BodyAngles
 from ergonomics.angles.flags import PostureFlags, posture_flags
 from ergonomics.angles.smoothing import smooth_angles
 from ergonomics.angles.thresholds import Thresholds
-from ergonomics.inputs import StationInput, TaskInput
+from ergonomics.inputs import FROM_FORCE, StationInput, TaskInput
 from ergonomics.methods import eaws, en1005_4, iso11226, owas, reba, rula
 from ergonomics.methods.zones import ZONE_NAMES, ZoneSeries
 from ergonomics.tasks import marked_tasks
@@ -79,9 +79,14 @@ def check_methods(methods: Sequence[str] | None) -> tuple[str, ...]:
 
 @dataclass(frozen=True, eq=False)
 class FrameInputs:
-    """Entered values per frame, ``(T,)`` float (booleans as 0/1, ``muscle_use`` NaN = derive)."""
+    """Entered values per frame, ``(T,)`` float (booleans as 0/1, ``muscle_use`` NaN = derive).
+
+    ``load_kg`` is the mass handled (EAWS); ``scored_load_kg`` the load RULA, REBA and OWAS
+    score, ``max(load_kg, force_n / g)`` (:attr:`ergonomics.inputs.TaskInput.scored_load_kg`).
+    """
 
     load_kg: FloatArray
+    scored_load_kg: FloatArray
     sustained_load: FloatArray
     shock: FloatArray
     coupling: FloatArray
@@ -99,6 +104,7 @@ class FrameInputs:
 def _task_values(task: TaskInput) -> dict[str, float]:
     return {
         "load_kg": task.load_kg,
+        "scored_load_kg": task.scored_load_kg,
         "sustained_load": float(task.load_pattern in ("static", "repeated")),
         "shock": float(task.shock),
         "coupling": reba.coupling_score(task.coupling),
@@ -217,8 +223,8 @@ def _muscle_use(
 
 
 def _force_load(inp: FrameInputs) -> FloatArray:
-    inter = rula.force_load_score(inp.load_kg, "intermittent")
-    sust = rula.force_load_score(inp.load_kg, "repeated")
+    inter = rula.force_load_score(inp.scored_load_kg, "intermittent")
+    sust = rula.force_load_score(inp.scored_load_kg, "repeated")
     return np.where(inp.shock == 1.0, 3.0, np.where(inp.sustained_load == 1.0, sust, inter))
 
 
@@ -310,7 +316,7 @@ def score_reba(a: BodyAngles, f: PostureFlags, inp: FrameInputs, static_s: float
         unilateral_or_unstable=np.where(legs_entered, LEGS_DEFAULT_UNBALANCED, unstable),
         seated=inp.seated,
     )
-    load = reba.load_score(inp.load_kg) + inp.shock
+    load = reba.load_score(inp.scored_load_kg) + inp.shock
     sides = []
     for s in (0, 1):
         ua = _upper_arm(a, f, inp, s)  # REBA uses the RULA bands
@@ -388,7 +394,7 @@ def score_owas(a: BodyAngles, f: PostureFlags, inp: FrameInputs, th: Thresholds)
     # Legs not tracked: walking where the pelvis speed says so, else the entered default.
     legs_entered = np.isnan(legs)
     legs = np.where(legs_entered, np.where(f.walking == 1.0, 7.0, OWAS_LEGS_DEFAULT), legs)
-    load = owas.load_code(inp.load_kg)
+    load = owas.load_code(inp.scored_load_kg)
     ac = owas.action_category(back, arms, legs, load)
     parts = {
         "back": back,
@@ -466,4 +472,25 @@ def score_frames(
         zones["en1005_4"] = en1005_4.assess(a)
         out["en1005_4"] = _zone_frames("en1005_4", zones["en1005_4"])
     line = eaws_lines(a, f, inp) if "eaws" in names else None
-    return FrameScores(a, f, inp, out, zones, line)
+    return FrameScores(a, f, inp, _with_force_provenance(out, station), zones, line)
+
+
+#: The load items of the methods that score ``scored_load_kg``.
+_LOAD_ITEMS = {"rula": "force_load", "reba": "load", "owas": "load"}
+
+
+def _with_force_provenance(
+    methods: dict[str, MethodFrames], station: StationInput
+) -> dict[str, MethodFrames]:
+    """Where an entered force outweighs a task's load, the load items say so: they are then
+    derived from the entered force (``force_n / g``), not the entered load."""
+    forced = [t.name for t in (station.defaults, *station.tasks) if t.force_decides]
+    if not forced:
+        return methods
+    out = dict(methods)
+    for name, item in _LOAD_ITEMS.items():
+        if name in out:
+            m = out[name]
+            text = f"{m.provenance[item]}; {FROM_FORCE} (N / g) in: {', '.join(forced)}"
+            out[name] = dataclasses.replace(m, provenance={**m.provenance, item: text})
+    return out

@@ -53,6 +53,15 @@ def test_an_import_is_fused_analysed_and_fills_the_sheet(
     f = sheet["fields"]
     assert 1 <= f["rula.score"]["value"] <= 7 and f["rula.score"]["provenance"] == "derived"
     assert "entered: wrist_twist" in f["rula.score"]["note"]
+    # mount antenna: 0.4 kg but 30 N, the weight of 3.06 kg: the force is scored
+    assert "force_load (derived from entered force)" in f["rula.score"]["note"]
+    assert "load (derived from entered force)" in f["reba.score"]["note"]
+    rula_load = a["result"]["provenance"]["rula"]["force_load"]
+    assert "derived from entered force (N / g) in: mount antenna" in rula_load
+    assert any(
+        n.startswith("mount antenna: the force 30 N is scored as 3.06 kg")
+        for n in a["result"]["mapping_notes"]
+    )
     assert 1 <= f["reba.score"]["value"] <= 15 and 1 <= f["owas.class"]["value"] <= 4
     assert f["reach.result"]["value"] == "1 of 1", f["reach.result"]
     assert f["eaws.force_points"] == {
@@ -152,6 +161,28 @@ def test_station_records_become_entered_engine_input(app: FastAPI) -> None:
     assert st.defaults.load_kg == 1.5 and "screw" in notes[0]
     assert [(x.name, x.weight_kg, x.frequency_per_min) for x in st.lifts] == [("battery", 12, 1.5)]
     assert st.targets[0].position_m == (0.5, 1.4, 0.0)  # scene → room: minus the 0.5 m shift
+
+
+def test_a_task_force_is_scored_as_its_load_where_it_outweighs_it(app: FastAPI) -> None:
+    from web.analysis.engine import TaskMark
+
+    push = Task(name="push", load_kg=1.0, force_n=120.0)  # 12.24 kg as weight
+    hold = Task(name="hold", load_kg=2.0, force_n=19.0)  # 1.94 kg: the load decides
+    station = Station(plant="P", line="L", name="S", cycle_time_s=60, tasks=[push, hold])
+    worker = Worker(code="W", stature_mm=1750, mass_kg=75, sex="male")
+    marks = [TaskMark("push", 0.0, 2.0), TaskMark("hold", 2.0, 4.0)]
+    with Session(app.state.engine):
+        st, notes = station_input(station, worker, marks)
+    by_name = {t.name: t for t in st.tasks}
+    assert by_name["push"].scored_load_kg == 120.0 / 9.80665 and by_name["push"].force_decides
+    assert by_name["push"].scored_load().provenance == "derived"
+    assert by_name["hold"].scored_load_kg == 2.0 and not by_name["hold"].force_decides
+    assert by_name["hold"].scored_load().provenance == "entered"
+    assert [n for n in notes if "derived from entered force" in n] == [
+        "push: the force 120 N is scored as 12.24 kg (force / 9.80665 m/s², more than its "
+        "1 kg load): RULA force/load, REBA load/force and OWAS load derived from entered force"
+    ]
+    assert st.lifts == ()  # a force is no lift
 
 
 def test_seed_demo_makes_the_paper_stations_and_analysed_sessions(tmp_path: Path) -> None:

@@ -29,14 +29,23 @@ def test_inputs_follow_the_analysis_mapping_and_say_entered_or_default() -> None
     battery = Task(name="battery module", load_kg=12.0)
     held = live_inputs(station(mount, battery), None, "selected")
     assert held.view["task"] == "mount antenna"  # heaviest of at most 3 kg; 12 kg is a lift
-    assert held.view["load_kg"]["value"] == 0.4 and held.view["load_kg"]["provenance"] == "entered"
+    # 30 N is the weight of 3.06 kg, more than the 0.4 kg load: the force is scored
+    load = held.view["load_kg"]
+    assert load["value"] == 3.06 and load["provenance"] == "derived"
+    assert "derived from entered force (30 N / 9.80665" in load["note"]
     assert held.view["force_n"] == {
         "value": 30,
         "provenance": "entered",
-        "note": "task 'mount antenna' of Roof antenna; not scored (nor in the sheets)",
+        "note": "task 'mount antenna' of Roof antenna; scored as the load (force / g)",
     }
     assert held.station is not None and held.station.defaults.load_kg == 0.4
+    assert held.station.defaults.scored_load_kg == 30 / 9.80665
     assert held.station.defaults.sourced("load_kg").note == ""  # entered
+    light = live_inputs(station(Task(name="hold", load_kg=2.5, force_n=20)), None, "selected")
+    assert (
+        light.view["load_kg"]["value"] == 2.5 and light.view["load_kg"]["provenance"] == "entered"
+    )
+    assert "max(load, force / g): the load (2.5 kg)" in light.view["force_n"]["note"]
     assert held.station.defaults.sourced("coupling").note == "default"
 
     lifting = live_inputs(station(mount, battery), "battery module", "recording")
@@ -86,7 +95,8 @@ def test_stream_scores_with_the_selected_then_the_recordings_station(
     inputs = got[-1]["inputs"]
     assert inputs["station"]["name"] == "Roof antenna" and inputs["source"] == "selected"
     assert inputs["task"] == "mount antenna"
-    assert inputs["load_kg"]["value"] == 0.4 and inputs["load_kg"]["provenance"] == "entered"
+    assert inputs["load_kg"]["value"] == 3.06 and inputs["load_kg"]["provenance"] == "derived"
+    assert inputs["force_n"]["value"] == 30  # 0.4 kg and 30 N: the force is scored
     plain = [d for k, d in events(c, 2) if k == "message"][-1]["inputs"]
     assert plain["station"] is None and plain["load_kg"]["provenance"] == "default"
 

@@ -6,7 +6,8 @@
   track of the camera that saw a body most often, in camera space with its floor plane as up.
 * **Which station data.** The station's record becomes the engine's
   :class:`~ergonomics.inputs.StationInput`, every value ``entered``: cycle time, the worker's
-  stature and sex, each task's load as its window's load (task marks of the session give the
+  stature and sex, each task's load and force as its window's (scored together as
+  ``max(load_kg, force_n / g)``, RULA/REBA "force/load"; task marks of the session give the
   windows; without marks the heaviest load of at most :data:`LIFT_MIN_KG` applies to the whole
   recording, which a note says), tasks of more than :data:`LIFT_MIN_KG` as lifts to screen
   (NIOSH, EAWS section 3) with their frequency, and the target points for reach (the
@@ -28,7 +29,14 @@ import numpy.typing as npt
 
 from ergonomics.analysis import Analysis, analyze_series
 from ergonomics.angles.body import WORLD_UP
-from ergonomics.inputs import LiftInput, ReachTarget, StationInput, TaskInput
+from ergonomics.inputs import (
+    FROM_FORCE,
+    STANDARD_GRAVITY,
+    LiftInput,
+    ReachTarget,
+    StationInput,
+    TaskInput,
+)
 from tracking.body import JointSeries, TrackingState
 from tracking.conventions import NS_PER_S
 from tracking.errors import ValidationError
@@ -157,9 +165,27 @@ def held_load_task(tasks: Sequence[Task]) -> Task | None:
 
 
 def task_input(task: Task) -> TaskInput:
-    """The engine's data for frames of ``task``: its entered load (RULA force/load, REBA
-    load, OWAS load); every other task field is the engine's default."""
-    return TaskInput(name=task.name, load_kg=task.load_kg, entered_fields=frozenset({"load_kg"}))
+    """The engine's data for frames of ``task``: its entered load and force, scored together
+    as ``max(load_kg, force_n / g)`` (RULA force/load, REBA load/force, OWAS load;
+    :attr:`ergonomics.inputs.TaskInput.scored_load_kg`); every other task field is the
+    engine's default."""
+    return TaskInput(
+        name=task.name,
+        load_kg=task.load_kg,
+        force_n=task.force_n,
+        entered_fields=frozenset({"load_kg", "force_n"}),
+    )
+
+
+def _force_note(task: TaskInput) -> str | None:
+    """A mapping note where the task's force, not its load, is scored."""
+    if not task.force_decides:
+        return None
+    return (
+        f"{task.name}: the force {task.force_n:g} N is scored as {task.scored_load_kg:.2f} kg "
+        f"(force / {STANDARD_GRAVITY:g} m/s², more than its {task.load_kg:g} kg load): "
+        f"RULA force/load, REBA load/force and OWAS load {FROM_FORCE}"
+    )
 
 
 def station_input(
@@ -175,7 +201,8 @@ def station_input(
             start_s=m.start_s,
             end_s=m.end_s,
             load_kg=by_name[m.name].load_kg if m.name in by_name else 0.0,
-            entered_fields=frozenset({"name", "start_s", "end_s", "load_kg"}),
+            force_n=by_name[m.name].force_n if m.name in by_name else 0.0,
+            entered_fields=frozenset({"name", "start_s", "end_s", "load_kg", "force_n"}),
         )
         for m in marks
     )
@@ -186,6 +213,9 @@ def station_input(
             f"no task marks: the load held while working ({heaviest.name}, "
             f"{heaviest.load_kg:g} kg) applies to the whole recording; heavier loads are lifts"
         )
+    notes.extend(
+        n for n in dict.fromkeys(_force_note(t) for t in (defaults, *windows)) if n is not None
+    )
     lifts = tuple(
         LiftInput(
             name=t.name,

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from ergonomics.inputs import FROM_FORCE
 from web.sessions.models import RecordingSession
 from web.stations.models import Station
 from web.workers.models import Worker
@@ -152,7 +153,11 @@ def initial_fields(
 
 def _entered_parts(result: dict[str, Any], method: str) -> str:
     parts = result.get("provenance", {}).get(method, {})
-    names = [k for k, v in parts.items() if str(v).startswith("entered")]
+    names = [
+        f"{k} ({FROM_FORCE})" if FROM_FORCE in str(v) else k
+        for k, v in parts.items()
+        if str(v).startswith("entered")
+    ]
     return f"; entered: {', '.join(names)}" if names else ""
 
 

@@ -8,8 +8,10 @@ analysis without task marks). The station is the running recording's, else the o
 on the page (``/api/live/stream?station_id=``); without one, the engine's defaults (0 kg).
 The station is read again every :data:`RELOAD_S`, so an edit shows within seconds.
 
-Every value is reported with its provenance: ``entered`` (from the station) or ``default``.
-Task forces are shown but not scored: the analysis maps no force onto RULA/REBA either.
+Every value is reported with its provenance: ``entered`` (from the station), ``derived`` or
+``default``. The task's force is scored with its load as in the analysis: ``load_kg`` is the
+load scored, ``max(load_kg, force_n / g)`` (:attr:`ergonomics.inputs.TaskInput.scored_load_kg`),
+``derived`` from the entered force where the force decides.
 """
 
 from __future__ import annotations
@@ -72,9 +74,15 @@ def live_inputs(station: Station | None, open_task: str | None, source: str) -> 
         defaults = TaskInput()
     else:
         where = f"task {task.name!r} of {station.name}"
-        load = _value(task.load_kg, "entered", f"{where} ({why})")
-        force = _value(task.force_n, "entered", f"{where}; not scored (nor in the sheets)")
         defaults = task_input(task)
+        scored = defaults.scored_load()
+        if scored.provenance == "derived":
+            load = _value(round(scored.value, 2), "derived", f"{where} ({why}): {scored.note}")
+            use = "scored as the load (force / g)"
+        else:
+            load = _value(task.load_kg, "entered", f"{where} ({why})")
+            use = f"scored with the load as max(load, force / g): the load ({task.load_kg:g} kg)"
+        force = _value(task.force_n, "entered", f"{where}; {use}")
     view = {
         "station": {"id": station.id, "name": station.name, "version": station.version},
         "source": source,

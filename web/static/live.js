@@ -54,7 +54,7 @@
       " (the recording's)" : " (selected)") + (inp.task ? ", task " + inp.task : "") : "No station";
     $("live-inputs-station").textContent = where + ". Not in the station's data, so defaults: " + inp.defaults + ".";
     const table = $("live-inputs");
-    table.replaceChildren(table.rows[0], row("Load (kg)", inp.load_kg), row("Force (N)", inp.force_n));
+    table.replaceChildren(table.rows[0], row("Load scored (kg)", inp.load_kg), row("Force (N)", inp.force_n));
   }
 
   let source = null;
