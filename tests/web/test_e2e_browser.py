@@ -23,10 +23,12 @@ import pytest
 import uvicorn
 from fastapi import FastAPI
 
-from tests.web.conftest import PASSWORD, add_user, free_port
+from tests.web.conftest import PASSWORD, add_user, free_port, login
+from tests.web.test_analysis import imported
 from tests.web.test_live import fusion_url, scene  # noqa: F401 (fixtures)
 from web.app import create_app
 from web.rig.link import HttpFusionLink
+from web.sessions import playback
 from web.settings import Settings
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -231,3 +233,52 @@ def test_live_view_draws_the_fused_person(
         instance.should_exit = True
         thread.join(timeout=10)
         link.close()
+
+
+def test_a_long_session_plays_at_full_rate_from_windows(
+    app: FastAPI, server: str, sim_recording_file: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With requests of at most 120 frames (a stand-in for a 2-hour session against 5000),
+    the player fetches an overview, then windows at the full rate around the cursor: playing
+    crosses into the next window without dropping to the overview's rate, and a jump to a
+    critical posture lands on its frame once its window is there."""
+    monkeypatch.setattr(playback, "MAX_FRAMES", 120)
+    add_user(app, "eva")
+    row = imported(login(app, "eva"), sim_recording_file)
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_context().new_page()
+            page.goto(f"{server}/sessions/{row['id']}")
+            assert "/login" in page.url
+            page.fill("#f-username", "eva")
+            page.fill("#f-password", PASSWORD)
+            page.click("button[type=submit]")
+            page.wait_for_url(f"{server}/sessions/{row['id']}")
+            player = page.locator("#playback")
+            wait_for(page, lambda: player.get_attribute("data-state") == "paused", "overview")
+            status = page.inner_text("#pb-status")
+            assert re.search(r"at their full rate in windows of \d+ s", status), status
+            wait_for(page, lambda: player.get_attribute("data-rate") == "full", "window 0")
+            page.click("#pb-play")
+            seen: set[str | None] = set()
+
+            def past_first_window() -> bool:
+                seen.add(player.get_attribute("data-rate"))
+                return float(player.get_attribute("data-time") or 0) > 4.0
+
+            wait_for(page, past_first_window, "playback passes the first window")
+            page.click("#pb-play")  # pause
+            assert seen == {"full"}  # the next window was there before the cursor got to it
+            rows = page.locator("table.critical tr[data-t]")
+            if rows.count():
+                row_el = rows.last
+                row_el.click()
+                t = float(row_el.get_attribute("data-t") or 0)
+                wait_for(
+                    page,
+                    lambda: abs(float(player.get_attribute("data-time") or -1) - t) < 0.05,
+                    "the jump lands on the key frame",
+                )
+        finally:
+            browser.close()

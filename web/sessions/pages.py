@@ -16,7 +16,7 @@ from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
 from web.errors import Invalid
 from web.forms import form_fields
 from web.pages import render, submit
-from web.sessions import service
+from web.sessions import playback, service
 from web.sessions.models import RecordingSession
 from web.sessions.router import SessionRowDep
 from web.settings import Settings
@@ -114,6 +114,7 @@ def _detail(session: Session, settings: Settings, row: RecordingSession) -> dict
         "station": session.get(Station, row.station_id),
         "worker": session.get(Worker, row.worker_id),
         "sheets": assessments.list_for_session(session, row.id),  # type: ignore[arg-type]
+        "max_frames": playback.MAX_FRAMES,  # the player's request size
         **analysis_views.page_context(
             session, row, lambda: read_recording(service.stored_path(settings, row))
         ),
