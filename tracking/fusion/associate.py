@@ -60,6 +60,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import linear_sum_assignment
 
+from tracking import lastaxis
 from tracking.body import BONES, Joint
 from tracking.conventions import MAX_BODIES, NS_PER_S
 
@@ -98,7 +99,7 @@ class AssociationConfig:
 def body_centres(positions: FloatArray) -> FloatArray:
     """``(..., 3)`` mean of the spine joints of bodies ``(..., 25, 3)`` (NaN joints skipped)."""
     p = positions[..., _CENTRE, :]
-    ok = np.asarray(np.isfinite(p).all(axis=-1))
+    ok = np.asarray(lastaxis.all_finite(p))
     n = ok.sum(axis=-1)
     s = np.where(ok[..., None], p, 0.0).sum(axis=-2)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -128,8 +129,9 @@ class LostPerson:
 
 
 def _horizontal_distance(a: FloatArray, b: FloatArray) -> FloatArray:
-    d = a[..., [0, 2]] - b[..., [0, 2]]
-    return np.asarray(np.sqrt(np.sum(d * d, axis=-1)))
+    dx = a[..., 0] - b[..., 0]
+    dz = a[..., 2] - b[..., 2]
+    return np.asarray(np.sqrt(dx * dx + dz * dz))
 
 
 class PersonTracker:
@@ -211,7 +213,7 @@ class PersonTracker:
         """``(S, B)`` person slot of every body (-1: none) from body ``centres`` (S, B, 3)."""
         c = self.config
         s_n, b_n = valid.shape
-        valid = valid & np.isfinite(centres).all(axis=-1)
+        valid = valid & lastaxis.all_finite(centres)
         dt = np.clip((t_ns - self.last_ns) / NS_PER_S, 0.0, 0.5)
         pred = self.centre + self.velocity * dt[:, None]
         dist = _horizontal_distance(centres[:, :, None, :], pred[None, None])  # (S, B, P)
@@ -396,14 +398,14 @@ class PersonTracker:
         (P, 24), their learnt bone lengths, NaN where not learnt); duplicates merged."""
         c = self.config
         dt = (t_ns - self.last_ns) / NS_PER_S
-        ok = seen & np.isfinite(centre).all(axis=-1)
+        ok = seen & lastaxis.all_finite(centre)
         moving = ok & (self.ticks > 0) & (dt > 0) & (dt < 0.5)
         with np.errstate(invalid="ignore", divide="ignore"):
             v = (centre - self.centre) / np.where(moving, dt, 1.0)[:, None]
         self.velocity = np.where(moving[:, None], 0.7 * self.velocity + 0.3 * v, self.velocity)
         self.velocity = np.where((ok & ~moving)[:, None], 0.0, self.velocity)
         self.centre = np.where(ok[:, None], centre, self.centre)
-        keep_lat = np.isfinite(lateral).all(axis=-1) & ok
+        keep_lat = lastaxis.all_finite(lateral) & ok
         self.lateral = np.where(keep_lat[:, None], lateral, self.lateral)
         self.last_ns = np.where(ok, t_ns, self.last_ns)
         self.ticks = np.where(ok, self.ticks + 1, self.ticks)

@@ -24,6 +24,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from tracking import lastaxis
 from tracking.body import TrackingState
 from tracking.fusion.weights import Views, paper_body_weight, soft_body_weight
 
@@ -42,9 +43,7 @@ _SOFT: Final = 1e-3
 
 def _has(views: Views) -> npt.NDArray[np.bool_]:
     return np.asarray(
-        views.present[..., None]
-        & (views.states != _NOT_TRACKED)
-        & np.isfinite(views.world).all(axis=-1)
+        views.present[..., None] & (views.states != _NOT_TRACKED) & lastaxis.all_finite(views.world)
     )
 
 

@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
+from tracking import lastaxis
 from tracking.body import MIRROR, N_JOINTS, Body, Joint, SensorFrame, TrackingState
 from tracking.body.frame import STATE_CONFIDENCE
 from tracking.conventions import MAX_BODIES, NS_PER_S
@@ -372,7 +373,7 @@ class FusionEngine:
             return
         pos = buf.pos[ps, pk, pb]
         st = buf.states[ps, pk, pb]
-        finite = np.isfinite(pos).all(axis=-1)
+        finite = lastaxis.all_finite(pos)
         bad_state = st == _BAD_STATE
         bad = (bad_state | (~finite & (st != _NOT_TRACKED))).any(axis=-1)
         st = np.where(finite & ~bad_state, st, _NOT_TRACKED).astype(np.uint8)
@@ -382,7 +383,7 @@ class FusionEngine:
         valid = ~empty
         pos = np.where(finite[..., None], pos, np.nan)
         ori = buf.ori[ps, pk, pb]
-        norm = np.sqrt(np.sum(ori * ori, axis=-1, keepdims=True))
+        norm = lastaxis.norm(ori)[..., None]
         with np.errstate(invalid="ignore", divide="ignore"):
             ori = np.where(norm > 1e-6, ori / norm, np.nan)
         conf = buf.conf[ps, pk, pb]
@@ -400,7 +401,7 @@ class FusionEngine:
         # Continuity: a view whose labelled left-right axis is undefined (one shoulder and one
         # hip, a side view at the frustum edge) gives no cue at all; it keeps the decision
         # taken for the same body (tracking id) in the sensor's previous frame.
-        blind = ~np.isfinite(lateral_axis(world)).all(axis=-1) & valid & (pk > 0)
+        blind = ~lastaxis.all_finite(lateral_axis(world)) & valid & (pk > 0)
         if blind.any():
             bs, bk = ps[blind], pk[blind] - 1
             same = (buf.tid[bs, bk] == buf.tid[ps[blind], pk[blind], pb[blind]][:, None]) & (
@@ -491,7 +492,7 @@ class FusionEngine:
             w = view_weights(cfg.method, views)
         fused = combine(views.world, views.orientations, views.states, w)
         seen = np.asarray(views.present.any(axis=0))  # (A,)
-        measured = np.asarray(np.isfinite(fused.positions).all(axis=-1))
+        measured = np.asarray(lastaxis.all_finite(fused.positions))
         self._memory[act] = np.where(measured[..., None], fused.positions, self._memory[act])
         self._memory_ns[act] = np.where(measured, t_ns, self._memory_ns[act])
         fresh = (t_ns - self._memory_ns[act]) <= cfg.fill_s * NS_PER_S
@@ -510,7 +511,7 @@ class FusionEngine:
         # consensus of every view, whatever the method weighs (a method that leans on one
         # view would otherwise lock its errors in).
         lr = views.world[:, :, _LEFT_RIGHT]
-        have = np.asarray(np.isfinite(lr).all(axis=-1))
+        have = np.asarray(lastaxis.all_finite(lr))
         consensus = np.full(fused.positions.shape, np.nan)
         consensus[:, _LEFT_RIGHT] = weighted_mean(lr, have.astype(np.float64))
         lateral[act] = lateral_axis(consensus)
@@ -610,7 +611,7 @@ class FusionEngine:
         prior is the wrong way round (every view was un-mirrored wrongly): turn it round."""
         fwd = forward_axis(positions)
         feet, length = feet_direction(positions)
-        dot = np.sum(fwd * feet, axis=-1)
+        dot = lastaxis.dot(fwd, feet)
         against = seen & (np.where(np.isnan(dot), 0.0, dot) < -0.5) & (length > 0.1)
         flips = np.where(against, self._flip[act] + 1, 0)
         turn = flips >= 3

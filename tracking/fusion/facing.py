@@ -35,6 +35,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from tracking import lastaxis
 from tracking.body import MIRROR, Joint, TrackingState
 
 FloatArray = npt.NDArray[np.float64]
@@ -116,7 +117,7 @@ def feet_direction(positions: FloatArray) -> tuple[FloatArray, FloatArray]:
     p = np.asarray(positions, dtype=np.float64)
     shin = p[..., [_KL, _KR], :] - p[..., [_AL, _AR], :]  # (..., 2, 3): both legs
     with np.errstate(invalid="ignore"):
-        upright = shin[..., 1] > 0.7 * np.sqrt(np.sum(shin * shin, axis=-1))
+        upright = shin[..., 1] > 0.7 * lastaxis.norm(shin)
     v = p[..., [_FL, _FR], :] - p[..., [_AL, _AR], :]
     use = upright & ~np.isnan(v).any(axis=-1)
     return _xz(np.where(use[..., None], v, 0.0).sum(axis=-2))

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from tracking import lastaxis
 from tracking.body import BONES, N_JOINTS
 from tracking.conventions import NS_PER_S
 
@@ -94,7 +95,7 @@ class ConstantVelocityKalman:
             return z
         x, v = self.x[tracks], self.v[tracks]
         dt = (t_ns - self.t_ns[tracks]) / NS_PER_S
-        seen = np.asarray(np.isfinite(z).all(axis=-1))
+        seen = np.asarray(lastaxis.all_finite(z))
         q = c.accel_sigma**2
         # Predict: x = x + v dt; P = F P F' + Q.
         xp = x + v * dt[..., None]
@@ -106,10 +107,10 @@ class ConstantVelocityKalman:
         r = c.meas_sigma**2 / np.maximum(confidence, 0.05)
         innov = z - xp
         fresh = (
-            ~np.isfinite(xp).all(axis=-1)
+            ~lastaxis.all_finite(xp)
             | (dt > c.reset_s)
             | (dt <= 0)
-            | (np.sqrt(np.sum(innov * innov, axis=-1)) > c.reset_m)
+            | (lastaxis.norm(innov) > c.reset_m)
         )
         s = pxx + r
         kx, kv = pxx / s, pxv / s
@@ -157,7 +158,7 @@ class BoneModel:
         self, p: FloatArray, good: npt.NDArray[np.bool_], tracks: npt.NDArray[np.intp]
     ) -> None:
         """Learn from positions ``(k, 25, 3)`` where ``good`` ``(k, 25)`` marks confident joints."""
-        length = np.linalg.norm(p[:, _CHILD_OF_BONE] - p[:, _PARENT_OF_BONE], axis=-1)
+        length = lastaxis.norm(p[:, _CHILD_OF_BONE] - p[:, _PARENT_OF_BONE])
         use = good[:, _CHILD_OF_BONE] & good[:, _PARENT_OF_BONE] & np.isfinite(length)
         n = self.count[tracks]
         new_n = np.where(use, np.minimum(n + 1, self.config.bone_memory), n)
@@ -187,7 +188,7 @@ class BoneModel:
         out = p.copy()
         for _ in range(c.bone_passes):
             d = out[:, _CHILD_OF_BONE] - out[:, _PARENT_OF_BONE]  # (k, 24, 3)
-            length = np.linalg.norm(d, axis=-1)
+            length = lastaxis.norm(d)
             ok = active & np.isfinite(length) & (length > 1e-6)
             with np.errstate(invalid="ignore", divide="ignore"):
                 corr = np.where(

@@ -29,6 +29,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from tracking import lastaxis
 from tracking.body import CENTER_JOINTS, JOINT_GROUPS, N_JOINTS, Joint
 
 FloatArray = npt.NDArray[np.float64]
@@ -209,7 +210,7 @@ def joint_weights(
     -------
     (..., 25) weights >= 0, zero where the joint has no position.
     """
-    d = np.linalg.norm(p_cam, axis=-1)
+    d = lastaxis.norm(p_cam)
     w = 1.0 / (1.0 + config.distance_gain * (d - BEST_DISTANCE_M) ** 2) ** 2
     out_of_range = (d < RANGE_M[0]) | (d > RANGE_M[1])
     side = np.abs(np.sin(phi))[..., None]
@@ -231,7 +232,7 @@ def joint_weights(
 def neck_distance(p_cam: FloatArray) -> FloatArray:
     """``(...)`` eq. (1)'s ``d``: distance (m) from the sensor to the neck joint of bodies
     ``(..., 25, 3)`` in camera space."""
-    return np.asarray(np.linalg.norm(p_cam[..., int(Joint.Neck), :], axis=-1))
+    return np.asarray(lastaxis.norm(p_cam[..., int(Joint.Neck), :]))
 
 
 @dataclass(frozen=True)
@@ -285,7 +286,7 @@ def occlusion_factor(
         s = np.clip(np.where(den > 1e-12, (uv * vw - vv * uw) / den, 0.0), 0.0, 1.0)
         t = np.clip(np.where(vv > 1e-12, (uv * s + vw) / vv, 0.0), 0.0, 1.0)
         s = np.clip(np.where(uu > 1e-12, (uv * t - uw) / uu, 0.0), 0.0, 1.0)
-        gap = np.linalg.norm(w0 + s[..., None] * u - t[..., None] * v, axis=-1)
+        gap = lastaxis.norm(w0 + s[..., None] * u - t[..., None] * v)
         # In front of the joint: the closest point is short of the joint by more than a torso.
         dist_joint = np.sqrt(uu)
         in_front = s * dist_joint < dist_joint - radius_m
@@ -302,7 +303,7 @@ def robust_reweight(
     views ``positions`` (S, ..., 3) is formed and each view's weight ``(S, ...)`` multiplied by
     ``1 / (1 + (r / scale_m)^2)`` of its distance ``r`` to it (iteratively re-weighted least
     squares for a Cauchy loss)."""
-    ok = np.asarray(np.isfinite(positions).all(axis=-1))
+    ok = np.asarray(lastaxis.all_finite(positions))
     p = np.where(ok[..., None], positions, 0.0)
     base = np.where(ok, weights, 0.0)
     w = base
@@ -310,6 +311,7 @@ def robust_reweight(
         total = w.sum(axis=0)
         with np.errstate(invalid="ignore", divide="ignore"):
             mean = (w[..., None] * p).sum(axis=0) / total[..., None]
-        r2 = np.sum((p - mean[None]) ** 2, axis=-1)
+        r = p - mean[None]
+        r2 = lastaxis.dot(r, r)
         w = base / (1.0 + np.where(np.isnan(r2), 0.0, r2) / scale_m**2)
     return np.asarray(w)

@@ -13,6 +13,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from tracking import lastaxis
 from tracking.body import JointSeries, TrackingState
 from tracking.conventions import KINECT2_PERIOD_NS
 from tracking.errors import ValidationError
@@ -30,9 +31,11 @@ def slerp(
     """
     a = np.asarray(q0, dtype=np.float64)
     b = np.asarray(q1, dtype=np.float64)
-    t = np.asarray(u, dtype=np.float64)[..., None]
-    dot = np.sum(a * b, axis=-1, keepdims=True)
-    b = np.where(dot < 0, -b, b)
+    t = np.asarray(u, dtype=np.float64)
+    # The weights are formed per quaternion (...) and applied component by component: numpy
+    # broadcasting a (..., 1) array against (..., 4) costs several times the arithmetic.
+    dot = lastaxis.dot(a, b)
+    flip = dot < 0  # the shorter arc: b's sign turned
     dot = np.abs(dot)
     with np.errstate(invalid="ignore", divide="ignore"):
         theta = np.arccos(np.clip(dot, -1.0, 1.0))
@@ -40,9 +43,16 @@ def slerp(
         near = sin < 1e-6
         w0 = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) / np.where(near, 1.0, sin))
         w1 = np.where(near, t, np.sin(t * theta) / np.where(near, 1.0, sin))
-        out = w0 * a + w1 * b
-        out /= np.linalg.norm(out, axis=-1, keepdims=True)
-    return np.asarray(out)
+        w1 = np.where(flip, -w1, w1)
+        parts = [w0 * a[..., i] + w1 * b[..., i] for i in range(4)]
+        n = np.sqrt(
+            ((parts[0] * parts[0] + parts[1] * parts[1]) + parts[2] * parts[2])
+            + parts[3] * parts[3]
+        )
+        out = np.empty((*n.shape, 4))
+        for i in range(4):
+            np.divide(parts[i], n, out=out[..., i])
+    return out
 
 
 def interpolate_series(
