@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from tracking.body import N_JOINTS, TrackingState
 from tracking.conventions import KINECT2_PERIOD_NS, MAX_BODIES, NS_PER_MS
+from tracking.lastaxis import all_finite
 from tracking.sync import DEFAULT_MAX_GAP_NS, slerp
 
 FloatArray = npt.NDArray[np.float64]
@@ -69,7 +70,8 @@ class Aligned:
     """Every sensor's bodies at one instant; body slots ``B`` = 6 per sensor.
 
     ``valid`` (S, B); ``tracking_id`` (S, B) uint64; ``positions`` (S, B, 25, 3) camera space,
-    NaN where NotTracked; ``states`` (S, B, 25); ``orientations`` (S, B, 25, 4) camera space;
+    NaN where NotTracked; ``states`` (S, B, 25); ``orientations`` (S, B, 25, 4) camera space
+    (NaN in slots that are not ``valid``);
     ``confidence`` (S, B, 25); ``rear`` (S, B) front/rear decision (already un-mirrored);
     ``age_ns`` (S,) instant minus the newer frame used (> 0 when extrapolated).
     """
@@ -159,61 +161,81 @@ class FrameBuffer:
         """Every sensor's bodies at ``t_ns`` (reference clock), vectorised over sensors,
         bodies and joints (see the module docstring for the rules)."""
         c = self.config
-        ts = self.ts
-        s_n, k_n = ts.shape
+        s_n, k_n = self.ts.shape
+        # Which frames each sensor's bodies come from: a few integers per sensor, in plain
+        # Python (as (S,) arrays it was two dozen numpy calls on arrays of six elements).
+        k0s, k1s, us, oks, t1s = [], [], [], [], []
+        for row in self.ts.tolist():
+            i_le = sum(1 for x in row if x <= t_ns) - 1  # last frame at or before t
+            i_c = max(i_le, 0)
+            has_le = i_le >= 0 and row[i_c] > _EMPTY
+            exact = has_le and row[i_c] == t_ns
+            if exact:
+                a0 = a1 = i_c
+                ok, u = True, 0.0
+            else:
+                # Interpolation between i_le and i_le + 1, or extrapolation past the newest
+                # frame from the last two.
+                inside = has_le and i_le + 1 < k_n
+                past = has_le and i_le == k_n - 1 and t_ns - row[-1] <= c.extrapolate_ns
+                a0, a1 = (k_n - 2, k_n - 1) if past else (i_c, min(i_le + 1, k_n - 1))
+                t0, t1 = row[a0], row[a1]
+                pair_ok = row[a0] > _EMPTY and t1 - t0 <= c.max_gap_ns
+                ok = (inside or past) and pair_ok
+                if past and not pair_ok:  # low-latency hold: one fresh frame, no usable pair
+                    a0, ok, u = a1, True, 0.0
+                else:
+                    u = (t_ns - t0) / float(max(t1 - t0, 1))
+            k0s.append(a0)
+            k1s.append(a1)
+            us.append(u)
+            oks.append(ok)
+            t1s.append(row[a1])
         sidx = np.arange(s_n)
-        real = ts > _EMPTY
-        i_le = (ts <= t_ns).sum(axis=1) - 1  # last frame at or before t (sentinels count)
-        i_le_c = np.maximum(i_le, 0)
-        t_le = ts[sidx, i_le_c]
-        has_le = (i_le >= 0) & real[sidx, i_le_c]
-        exact = has_le & (t_le == t_ns)
-        # Interpolation between i_le and i_le + 1.
-        nxt = np.minimum(i_le + 1, k_n - 1)
-        inside = has_le & (i_le + 1 < k_n) & ~exact
-        # Extrapolation past the newest frame from the last two.
-        past = has_le & (i_le == k_n - 1) & ~exact & (t_ns - ts[:, -1] <= c.extrapolate_ns)
-        k0 = np.where(exact, i_le_c, np.where(past, k_n - 2, i_le_c))
-        k1 = np.where(exact, i_le_c, np.where(past, k_n - 1, nxt))
-        t0, t1 = ts[sidx, k0], ts[sidx, k1]
-        pair_ok = real[sidx, k0] & ((t1 - t0) <= c.max_gap_ns)
-        ok = exact | ((inside | past) & pair_ok)
-        # Low-latency hold: one fresh frame but no usable pair.
-        hold = past & ~pair_ok
-        k0 = np.where(hold, k1, k0)
-        ok = ok | hold
-        span = np.maximum(t1 - t0, 1).astype(np.float64)
-        u = np.where(exact | hold, 0.0, (t_ns - t0) / span)
+        k0 = np.array(k0s)
+        k1 = np.array(k1s)
+        ok_s = np.array(oks, dtype=bool)
+        u_s = np.array(us)
         # Match bodies of frame k0 to those of frame k1 by tracking id.
         tid0, tid1 = self.tid[sidx, k0], self.tid[sidx, k1]
         v0, v1 = self.valid[sidx, k0], self.valid[sidx, k1]
         eq = (tid1[:, :, None] == tid0[:, None, :]) & v1[:, :, None] & v0[:, None, :]
         m = eq.argmax(axis=2)
-        valid = eq.any(axis=2) & ok[:, None]
-        # One gather per array: frame k0's body m of each sensor, frame k1's bodies in order.
-        g0 = (sidx[:, None], k0[:, None], m)
+        valid = eq.any(axis=2) & ok_s[:, None]
+        # Interpolate only the bodies found in both frames (most slots of most sensors are
+        # empty): frame k0's body m and frame k1's body b of each such (sensor, slot).
+        vs, vb = np.nonzero(valid)
+        g0 = (vs, k0[vs], m[vs, vb])
+        g1 = (vs, k1[vs], vb)
+        uv = u_s[vs]
         p0 = self.pos[g0]
-        p1 = self.pos[sidx, k1]
-        uu = u[:, None, None]
-        pos = p0 + uu[..., None] * (p1 - p0)
-        states = np.minimum(self.states[g0], self.states[sidx, k1])
-        conf = np.minimum(self.conf[g0], self.conf[sidx, k1])
-        u_j = np.broadcast_to(uu, pos.shape[:-1])
-        ori = slerp(self.ori[g0], self.ori[sidx, k1], u_j)
-        rear = self.rear[g0] | self.rear[sidx, k1]
-        states = np.where(valid[..., None], states, _NOT_TRACKED).astype(np.uint8)
-        missing = (states == _NOT_TRACKED) | ~np.isfinite(pos).all(axis=-1)
-        states = np.where(missing, _NOT_TRACKED, states).astype(np.uint8)
-        pos = np.where(missing[..., None], np.nan, pos)
+        pos_v = p0 + uv[:, None, None] * (self.pos[g1] - p0)
+        st_v = np.minimum(self.states[g0], self.states[g1])
+        conf_v = np.minimum(self.conf[g0], self.conf[g1])
+        ori_v = slerp(self.ori[g0], self.ori[g1], np.broadcast_to(uv[:, None], st_v.shape))
+        missing = (st_v == _NOT_TRACKED) | ~all_finite(pos_v)
+        st_v[missing] = _NOT_TRACKED
+        pos_v[missing] = np.nan
+        conf_v[missing] = 0.0
+        shape = (*valid.shape, N_JOINTS)
+        pos = np.full((*shape, 3), np.nan)
+        pos[vs, vb] = pos_v
+        states = np.full(shape, _NOT_TRACKED, dtype=np.uint8)
+        states[vs, vb] = st_v
+        conf = np.zeros(shape)
+        conf[vs, vb] = conf_v
+        ori = np.full((*shape, 4), np.nan)
+        ori[vs, vb] = ori_v
+        valid[vs, vb] = (st_v != _NOT_TRACKED).any(axis=-1)
         return Aligned(
-            valid=valid & (states != _NOT_TRACKED).any(axis=-1),
+            valid=valid,
             tracking_id=tid1,
             positions=pos,
             states=states,
             orientations=ori,
-            confidence=np.where(missing, 0.0, conf),
-            rear=rear,
-            age_ns=np.asarray(t_ns - t1, dtype=np.int64),
+            confidence=conf,
+            rear=self.rear[sidx[:, None], k0[:, None], m] | self.rear[sidx, k1],
+            age_ns=t_ns - np.array(t1s, dtype=np.int64),
         )
 
 

@@ -12,6 +12,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from tracking import lastaxis
 from tracking.body import TrackingState
 
 FloatArray = npt.NDArray[np.float64]
@@ -55,27 +56,38 @@ class Combined:
 def weighted_mean(values: FloatArray, weights: FloatArray) -> FloatArray:
     """``(..., D)`` mean over the view axis 0 of ``values`` ``(S, ..., D)`` with ``weights``
     ``(S, ...)``; NaN values carry no weight; NaN where the weights sum to zero."""
-    ok = np.asarray(np.isfinite(values).all(axis=-1))
+    ok = np.asarray(lastaxis.all_finite(values))
     w = np.where(ok, weights, 0.0)
+    return _mean_of_finite(values, ok, w)
+
+
+def _mean_of_finite(values: FloatArray, ok: npt.NDArray[np.bool_], w: FloatArray) -> FloatArray:
+    """:func:`weighted_mean` where ``ok`` (S, ...) marks the finite values and ``w`` is zero
+    wherever ``ok`` is not (the masks computed once by the caller)."""
     total = w.sum(axis=0)
     s = (w[..., None] * np.where(ok[..., None], values, 0.0)).sum(axis=0)
+    total[total <= 0] = np.nan
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.asarray(s / np.where(total > 0, total, np.nan)[..., None])
+        return s / total[..., None]
 
 
 def quaternion_mean(quats: FloatArray, weights: FloatArray) -> FloatArray:
     """``(..., 4)`` weighted mean of unit quaternions ``(S, ..., 4)``: each is flipped into the
     hemisphere of the heaviest one, summed with its weight and normalised (the first-order
     approximation of the eigenvector mean, exact for equal rotations; Markley et al. 2007)."""
-    ok = np.asarray(np.isfinite(quats).all(axis=-1))
+    ok = np.asarray(lastaxis.all_finite(quats))
     w = np.where(ok, weights, 0.0)
     q = np.where(ok[..., None], quats, 0.0)
-    ref = np.take_along_axis(q, w.argmax(axis=0)[None, ..., None], axis=0)[0]
-    sign = np.where(np.sum(q * ref, axis=-1) < 0, -1.0, 1.0)
-    s = ((w * sign)[..., None] * q).sum(axis=0)
-    n = np.linalg.norm(s, axis=-1, keepdims=True)
+    # The heaviest view's quaternion of every joint: a gather over the flattened (...) axes.
+    flat = q.reshape(q.shape[0], -1, 4)
+    ref = flat[w.argmax(axis=0).reshape(-1), np.arange(flat.shape[1])].reshape(q.shape[1:])
+    dot = lastaxis.dot(q, ref)
+    ws = np.where(dot < 0, -w, w)
+    s = (ws[..., None] * q).sum(axis=0)
+    n = lastaxis.norm(s)[..., None]
+    n[n <= 1e-12] = np.nan
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.asarray(s / np.where(n > 1e-12, n, np.nan))
+        return s / n
 
 
 def combine(
@@ -89,28 +101,28 @@ def combine(
     Fallback: where every weight of a joint is zero but some view has it, the plain mean of
     those views is used (flagged in :attr:`Combined.fallback`, confidence 0, state Inferred).
     """
-    have = np.isfinite(positions).all(axis=-1) & (states != _NOT_TRACKED)
-    w = np.where(have & ~np.isnan(weights), weights, 0.0)
+    have = lastaxis.all_finite(positions) & (states != _NOT_TRACKED)
+    w = np.where(have & (weights == weights), weights, 0.0)  # NaN weights (x != x) count 0
     total = w.sum(axis=0)
     fallback = (total <= 0) & have.any(axis=0)
-    w = np.where(fallback[None], have.astype(np.float64), w)
-    pos = weighted_mean(positions, w)
+    if fallback.any():
+        w = np.where(fallback[None], have.astype(np.float64), w)
+        total = w.sum(axis=0)
+    # ``w`` is zero wherever a position is not finite (``have`` implies finite).
+    pos = _mean_of_finite(positions, have, w)
     ori = quaternion_mean(orientations, w)
-    confidence = np.where(fallback, 0.0, 1.0 - np.prod(1.0 - np.clip(w, 0.0, 1.0), axis=0))
+    confidence = 1.0 - np.prod(1.0 - np.clip(w, 0.0, 1.0), axis=0)
+    confidence[fallback] = 0.0
     tracked_share = np.where(states == _TRACKED, w, 0.0).sum(axis=0)
-    wsum = w.sum(axis=0)
-    out_states = np.where(
-        wsum > 0,
-        np.where((tracked_share > 0.5 * wsum) & ~fallback, _TRACKED, _INFERRED),
-        _NOT_TRACKED,
-    ).astype(np.uint8)
+    out_states = np.where((tracked_share > 0.5 * total) & ~fallback, _TRACKED, _INFERRED)
+    out_states[~(total > 0)] = _NOT_TRACKED
     return Combined(
         positions=pos,
         orientations=ori,
-        confidence=np.asarray(confidence),
-        states=out_states,
-        contributors=np.asarray(w > 0),
-        fallback=np.asarray(fallback),
+        confidence=confidence,
+        states=out_states.astype(np.uint8),
+        contributors=w > 0,
+        fallback=fallback,
     )
 
 
@@ -156,10 +168,10 @@ def fill_missing(
     missing joints are taken from it. Returns the
     positions and ``(P, 25)`` which joints were filled. A person with fewer than three joints
     in common keeps its NaN joints."""
-    missing = np.asarray(~np.isfinite(positions).all(axis=-1))
+    missing = np.asarray(~lastaxis.all_finite(positions))
     if not missing.any():  # the usual tick: nothing to fill, no fit to make
         return positions.copy(), missing
-    both = np.asarray(np.isfinite(positions).all(axis=-1) & np.isfinite(memory).all(axis=-1))
+    both = np.asarray(lastaxis.all_finite(positions) & lastaxis.all_finite(memory))
     w = both * (1.0 if weights is None else np.where(both, weights, 0.0) + 1e-6 * both)
     total = w.sum(axis=1)
     ok = (both.sum(axis=1) >= 3) & (total > 0)
@@ -178,5 +190,5 @@ def fill_missing(
     m = memory - ca[:, None]
     moved = np.stack([c * m[..., 0] + s * m[..., 2], m[..., 1], -s * m[..., 0] + c * m[..., 2]], -1)
     moved = moved + cb[:, None]
-    fill = missing & ok[:, None] & np.isfinite(moved).all(axis=-1)
+    fill = missing & ok[:, None] & lastaxis.all_finite(moved)
     return np.where(fill[..., None], moved, positions), fill
