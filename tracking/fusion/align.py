@@ -112,6 +112,8 @@ class FrameBuffer:
             self.conf,
             self.rear,
         )
+        #: Each sensor's row of every column (views), so that a shift is one slice each.
+        self._rows = [[col[i] for col in self._columns] for i in range(s)]
 
     def newest(self) -> npt.NDArray[np.int64]:
         """``(S,)`` reference time of each sensor's newest frame (a very negative number when
@@ -142,8 +144,8 @@ class FrameBuffer:
         # Shift frames [1, i) one slot left and write the new one at i - 1.
         row[: i - 1] = row[1:i]
         row[i - 1] = t_ns
-        for col in self._columns:
-            col[sensor, : i - 1] = col[sensor, 1:i]
+        for col in self._rows[sensor]:
+            col[: i - 1] = col[1:i]
         n = tracking_id.shape[0]
         self.valid[sensor, i - 1] = False
         self.rear[sensor, i - 1] = False

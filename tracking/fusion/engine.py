@@ -355,7 +355,7 @@ class FusionEngine:
             self._last_fn[s] = frame_number
             self._last_raw[s] = timestamp_ns
         t = timestamp_ns - int(self._correction[s])
-        return int(self._clocks[s].to_reference(t)) - c.latency_ns
+        return self._clocks[s].to_reference_ns(t) - c.latency_ns
 
     def _prepare_pending(self) -> None:
         """Clean and un-mirror every frame pushed since the last tick, all at once.

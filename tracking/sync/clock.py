@@ -38,6 +38,14 @@ class ClockModel:
             shifted * (self.drift_ppm * 1e-6 / (1 + self.drift_ppm * 1e-6))
         ).astype(np.int64)
 
+    def to_reference_ns(self, sensor_ns: int) -> int:
+        """:meth:`to_reference` of one timestamp in plain Python integers (the same rounding,
+        half to even; a numpy call per frame costs more than the arithmetic)."""
+        shifted = int(sensor_ns) - int(self.offset_ns)
+        if self.drift_ppm == 0.0:
+            return shifted
+        return shifted - round(shifted * (self.drift_ppm * 1e-6 / (1 + self.drift_ppm * 1e-6)))
+
     def to_sensor(self, reference_ns: npt.ArrayLike) -> npt.NDArray[np.int64]:
         """Sensor-clock readings (ns) at reference-clock instants (ns)."""
         t = np.asarray(reference_ns, dtype=np.int64)
