@@ -99,11 +99,14 @@ class AssociationConfig:
 def body_centres(positions: FloatArray) -> FloatArray:
     """``(..., 3)`` mean of the spine joints of bodies ``(..., 25, 3)`` (NaN joints skipped)."""
     p = positions[..., _CENTRE, :]
-    ok = np.asarray(lastaxis.all_finite(p))
-    n = ok.sum(axis=-1)
-    s = np.where(ok[..., None], p, 0.0).sum(axis=-2)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.asarray(s / np.where(n > 0, n, np.nan)[..., None])
+    ok = lastaxis.all_finite(p)
+    # Sums over the three joints written out (numpy's reduction over a 3-long axis is slow);
+    # the same order of additions.
+    o = ok.view(np.uint8)
+    n = o[..., 0] + o[..., 1] + o[..., 2]
+    q = np.where(ok[..., None], p, 0.0)
+    s = q[..., 0, :] + q[..., 1, :] + q[..., 2, :]
+    return np.asarray(s / np.where(n > 0, n, np.nan)[..., None])
 
 
 def appearance_scale(measured: FloatArray, reference: FloatArray, min_bones: int) -> float:

@@ -72,7 +72,7 @@ def _xz(v: FloatArray) -> tuple[FloatArray, FloatArray]:
     with ``y = 0`` (NaN when it vanishes) and its length."""
     x, z = v[..., 0], v[..., 2]
     n = np.sqrt(x * x + z * z)
-    inv = np.divide(1.0, n, out=np.full(n.shape, np.nan), where=n > 1e-9)
+    inv = 1.0 / np.where(n > 1e-9, n, np.nan)
     out = v * inv[..., None]
     out[..., 1] = 0.0
     return out, n

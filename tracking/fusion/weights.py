@@ -276,17 +276,19 @@ def occlusion_factor(
     v = b - a
     w0 = c - a
     # Closest points of the segments c + s u and a + t v (s, t in [0, 1]).
-    uu = np.sum(u * u, -1)
-    vv = np.sum(v * v, -1)
-    uv = np.sum(u * v, -1)
-    uw = np.sum(u * w0, -1)
-    vw = np.sum(v * w0, -1)
+    uu = lastaxis.dot(u, u)
+    vv = lastaxis.dot(v, v)
+    uv = lastaxis.dot(u, v)
+    uw = lastaxis.dot(u, w0)
+    vw = lastaxis.dot(v, w0)
     den = uu * vv - uv * uv
     with np.errstate(invalid="ignore", divide="ignore"):
         s = np.clip(np.where(den > 1e-12, (uv * vw - vv * uw) / den, 0.0), 0.0, 1.0)
         t = np.clip(np.where(vv > 1e-12, (uv * s + vw) / vv, 0.0), 0.0, 1.0)
         s = np.clip(np.where(uu > 1e-12, (uv * t - uw) / uu, 0.0), 0.0, 1.0)
-        gap = lastaxis.norm(w0 + s[..., None] * u - t[..., None] * v)
+        # w0 + s u - t v, component by component (no (..., 1) broadcasts).
+        g = [w0[..., i] + s * u[..., i] - t * v[..., i] for i in range(3)]
+        gap = np.sqrt((g[0] * g[0] + g[1] * g[1]) + g[2] * g[2])
         # In front of the joint: the closest point is short of the joint by more than a torso.
         dist_joint = np.sqrt(uu)
         in_front = s * dist_joint < dist_joint - radius_m
