@@ -56,7 +56,12 @@ from tracking.fusion.facing import (
     rear_score,
     user_rotation,
 )
-from tracking.fusion.filter import BoneModel, ConstantVelocityKalman, FilterConfig
+from tracking.fusion.filter import (
+    BoneModel,
+    ConstantVelocityKalman,
+    FilterConfig,
+    bone_lengths,
+)
 from tracking.fusion.issues import IssueLog
 from tracking.fusion.weights import (
     JointWeightConfig,
@@ -394,14 +399,21 @@ class FusionEngine:
         lateral, velocity = self.tracker.facing_prior(
             ps, buf.tid[ps, pk, pb][:, None], body_centres(world)[:, None], buf.ts[ps, pk]
         )
+        labelled = lateral_axis(world)
         score = rear_score(
-            world, st, self._trans[ps], lateral[:, 0], velocity[:, 0], self.config.facing
+            world,
+            st,
+            self._trans[ps],
+            lateral[:, 0],
+            velocity[:, 0],
+            self.config.facing,
+            lateral=labelled,
         )
         rear = score < 0
         # Continuity: a view whose labelled left-right axis is undefined (one shoulder and one
         # hip, a side view at the frustum edge) gives no cue at all; it keeps the decision
         # taken for the same body (tracking id) in the sensor's previous frame.
-        blind = ~lastaxis.all_finite(lateral_axis(world)) & valid & (pk > 0)
+        blind = ~lastaxis.all_finite(labelled) & valid & (pk > 0)
         if blind.any():
             bs, bk = ps[blind], pk[blind] - 1
             same = (buf.tid[bs, bk] == buf.tid[ps[blind], pk[blind], pb[blind]][:, None]) & (
@@ -595,13 +607,14 @@ class FusionEngine:
     ) -> FloatArray:
         """Kalman filter and bone lengths for the active slots ``act`` that were ``seen``;
         arrays (A, 25, ...)."""
+        p, conf, idx = positions[seen], confidence[seen], act[seen]
+        tracked = states[seen] == _TRACKED
+        length = bone_lengths(p)  # both bone models learn from the same lengths
+        self._bones.update(p, tracked & (conf > 0.5), idx, length=length)
+        self._look.update(p, tracked, idx, length=length)
+        smooth = self._filter(p, conf, t_ns, idx)
         out = positions.copy()
-        idx = act[seen]
-        good = (states[seen] == _TRACKED) & (confidence[seen] > 0.5)
-        self._bones.update(positions[seen], good, idx)
-        self._look.update(positions[seen], states[seen] == _TRACKED, idx)
-        smooth = self._filter(positions[seen], confidence[seen], t_ns, idx)
-        out[seen] = self._bones.enforce(smooth, confidence[seen], idx)
+        out[seen] = self._bones.enforce(smooth, conf, idx)
         return out
 
     def _check_prior(

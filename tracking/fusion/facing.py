@@ -145,13 +145,15 @@ def rear_score(
     prior_lateral: FloatArray | None = None,
     velocity: FloatArray | None = None,
     config: FacingConfig = FacingConfig(),
+    *,
+    lateral: FloatArray | None = None,
 ) -> FloatArray:
     """``(...)`` front/rear evidence of labelled bodies ``(..., 25, 3)`` (world frame, ``+y``
     up): positive says the labels are as measured (a front view), negative says mirrored (a
     rear view). ``camera_position`` ``(..., 3)``; ``prior_lateral`` ``(..., 3)`` the person's
     right-to-left axis and ``velocity`` ``(..., 3)`` (m/s) its motion, if known (NaN rows:
-    unknown)."""
-    lat = lateral_axis(positions)
+    unknown). ``lateral``: :func:`lateral_axis` of ``positions`` if the caller has it."""
+    lat = lateral_axis(positions) if lateral is None else lateral
     fwd = _left_to_forward(lat)
     to_cam, _ = _xz(np.asarray(camera_position) - positions[..., _NECK, :])
     view = _dot(fwd, to_cam)

@@ -135,6 +135,11 @@ class ConstantVelocityKalman:
         return np.asarray(np.where(upd, x_new, np.nan))
 
 
+def bone_lengths(p: FloatArray) -> FloatArray:
+    """``(k, 24)`` bone lengths (m) of skeletons ``(k, 25, 3)`` (NaN where a joint is)."""
+    return lastaxis.norm(p[:, _CHILD_OF_BONE] - p[:, _PARENT_OF_BONE])
+
+
 class BoneModel:
     """Learnt bone lengths of ``n`` tracks: ``lengths`` ``(n, 24)`` m, ``count`` frames."""
 
@@ -155,10 +160,17 @@ class BoneModel:
         return np.where(self.count >= n, self.lengths, np.nan)
 
     def update(
-        self, p: FloatArray, good: npt.NDArray[np.bool_], tracks: npt.NDArray[np.intp]
+        self,
+        p: FloatArray,
+        good: npt.NDArray[np.bool_],
+        tracks: npt.NDArray[np.intp],
+        *,
+        length: FloatArray | None = None,
     ) -> None:
-        """Learn from positions ``(k, 25, 3)`` where ``good`` ``(k, 25)`` marks confident joints."""
-        length = lastaxis.norm(p[:, _CHILD_OF_BONE] - p[:, _PARENT_OF_BONE])
+        """Learn from positions ``(k, 25, 3)`` where ``good`` ``(k, 25)`` marks confident joints;
+        ``length``: :func:`bone_lengths` of ``p`` if the caller has it."""
+        if length is None:
+            length = bone_lengths(p)
         use = good[:, _CHILD_OF_BONE] & good[:, _PARENT_OF_BONE] & np.isfinite(length)
         n = self.count[tracks]
         new_n = np.where(use, np.minimum(n + 1, self.config.bone_memory), n)
