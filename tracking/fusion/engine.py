@@ -241,9 +241,11 @@ class FusionEngine:
         self._memory = np.full((p, N_JOINTS, 3), np.nan)
         self._memory_ns = np.zeros((p, N_JOINTS), dtype=np.int64)
         self.issues = IssueLog()
-        self._last_fn = np.full(n, -1, dtype=np.int64)
-        self._last_raw = np.zeros(n, dtype=np.int64)
-        self._correction = np.zeros(n, dtype=np.int64)
+        #: Per sensor: last frame number and raw timestamp, clock-jump correction (ns); plain
+        #: lists, read and written once per frame.
+        self._last_fn = [-1] * n
+        self._last_raw = [0] * n
+        self._correction = [0] * n
         self._silent = np.zeros(n, dtype=bool)
         self._ticks = 0
 
@@ -343,8 +345,8 @@ class FusionEngine:
         jump = 0
         if self._last_fn[s] >= 0:
             jump = clock_jump_ns(
-                timestamp_ns - int(self._last_raw[s]),
-                frame_number - int(self._last_fn[s]),
+                timestamp_ns - self._last_raw[s],
+                frame_number - self._last_fn[s],
                 tolerance_ns=c.jump_tolerance_ns,
             )
             if jump:
@@ -359,7 +361,7 @@ class FusionEngine:
         if frame_number > self._last_fn[s] or self._last_fn[s] < 0 or jump:
             self._last_fn[s] = frame_number
             self._last_raw[s] = timestamp_ns
-        t = timestamp_ns - int(self._correction[s])
+        t = timestamp_ns - self._correction[s]
         return self._clocks[s].to_reference_ns(t) - c.latency_ns
 
     def _prepare_pending(self) -> None:
@@ -634,7 +636,7 @@ class FusionEngine:
 
     def _check_silent(self, t_ns: int) -> None:
         newest = self.buffer.newest()
-        ever = self._last_fn >= 0
+        ever = np.array(self._last_fn) >= 0
         silent = ever & (t_ns - newest > self.config.silent_s * NS_PER_S)
         for s in np.flatnonzero(silent & ~self._silent):
             self.issues.report(

@@ -72,17 +72,22 @@ def fuse_frames(
     n_ticks = int((int(frames.t_ref[-1]) - t0) // period_ns) + 1
     k = 0
     n = frames.t_ref.shape[0]
+    # Plain Python lists for the per-frame bookkeeping (numpy scalars cost a call each).
+    t_ref, sensor, index = frames.t_ref.tolist(), frames.sensor.tolist(), frames.index.tolist()
+    bound = [b.tolist() for b in bounds]
+    frame_number = [s.frame_number.tolist() for s in streams]
+    timestamp = [s.timestamp_ns.tolist() for s in streams]
     for tick in range(n_ticks):
         t = t0 + tick * period_ns
-        while k < n and frames.t_ref[k] <= t + lookahead:
-            s = int(frames.sensor[k])
+        while k < n and t_ref[k] <= t + lookahead:
+            s = sensor[k]
             st = streams[s]
-            f = int(frames.index[k])
-            lo, hi = int(bounds[s][f]), int(bounds[s][f + 1])
+            f = index[k]
+            lo, hi = bound[s][f], bound[s][f + 1]
             engine.push_arrays(
                 st.sensor_id,
-                int(st.frame_number[f]),
-                int(st.timestamp_ns[f]),
+                frame_number[s][f],
+                timestamp[s][f],
                 st.tracking_id[lo:hi],
                 st.positions[lo:hi],
                 st.states[lo:hi],
