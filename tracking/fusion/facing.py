@@ -50,6 +50,10 @@ _AL, _AR = int(Joint.AnkleLeft), int(Joint.AnkleRight)
 _FL, _FR = int(Joint.FootLeft), int(Joint.FootRight)
 _KL, _KR = int(Joint.KneeLeft), int(Joint.KneeRight)
 _NECK = int(Joint.Neck)
+#: Knees, ankles, feet (left, right each), gathered at once by :func:`feet_direction`.
+_LEGS: Final = np.array([_KL, _KR, _AL, _AR, _FL, _FR])
+#: The joints whose tracking says how far the feet cue can be trusted.
+_FEET_ANKLES: Final = np.array([_FL, _FR, _AL, _AR])
 
 
 @dataclass(frozen=True)
@@ -114,13 +118,16 @@ def feet_direction(positions: FloatArray) -> tuple[FloatArray, FloatArray]:
     ``(unit (..., 3), length (...))``; labels do not change it (both feet point the same way).
     A leg counts only while its shin stands upright (knee at least 0.7 of the shin length
     above the ankle): a kneeling leg's foot points backwards."""
-    p = np.asarray(positions, dtype=np.float64)
-    shin = p[..., [_KL, _KR], :] - p[..., [_AL, _AR], :]  # (..., 2, 3): both legs
+    legs = np.asarray(positions, dtype=np.float64)[..., _LEGS, :]  # one gather: (..., 6, 3)
+    knee, ankle, foot = legs[..., 0:2, :], legs[..., 2:4, :], legs[..., 4:6, :]
+    shin = knee - ankle  # (..., 2, 3): both legs
     with np.errstate(invalid="ignore"):
         upright = shin[..., 1] > 0.7 * lastaxis.norm(shin)
-    v = p[..., [_FL, _FR], :] - p[..., [_AL, _AR], :]
-    use = upright & ~np.isnan(v).any(axis=-1)
-    return _xz(np.where(use[..., None], v, 0.0).sum(axis=-2))
+    v = foot - ankle
+    nan = np.isnan(v)
+    use = upright & ~(nan[..., 0] | nan[..., 1] | nan[..., 2])
+    v = np.where(use[..., None], v, 0.0)
+    return _xz(v[..., 0, :] + v[..., 1, :])
 
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -159,7 +166,8 @@ def rear_score(
     view = _dot(fwd, to_cam)
     score = config.view * np.where(np.isnan(view), 0.0, view)
     feet, length = feet_direction(positions)
-    feet_ok = (states[..., [_FL, _FR, _AL, _AR]] != _NOT_TRACKED).sum(axis=-1) / 4.0
+    k = (states[..., _FEET_ANKLES] != _NOT_TRACKED).view(np.uint8)
+    feet_ok = (k[..., 0] + k[..., 1] + k[..., 2] + k[..., 3]) / 4.0
     reliability = np.clip(np.where(np.isnan(length), 0.0, length) / config.min_feet_m, 0, 1)
     along = _dot(fwd, feet)
     score = score + config.feet * reliability * feet_ok * np.where(np.isnan(along), 0.0, along)
