@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
+from tracking import lastaxis
 from tracking.body import MIRROR, N_JOINTS, Body, Joint, SensorFrame, TrackingState
 from tracking.body.frame import STATE_CONFIDENCE
 from tracking.conventions import MAX_BODIES, NS_PER_S
@@ -55,7 +56,12 @@ from tracking.fusion.facing import (
     rear_score,
     user_rotation,
 )
-from tracking.fusion.filter import BoneModel, ConstantVelocityKalman, FilterConfig
+from tracking.fusion.filter import (
+    BoneModel,
+    ConstantVelocityKalman,
+    FilterConfig,
+    bone_lengths,
+)
 from tracking.fusion.issues import IssueLog
 from tracking.fusion.weights import (
     JointWeightConfig,
@@ -235,9 +241,11 @@ class FusionEngine:
         self._memory = np.full((p, N_JOINTS, 3), np.nan)
         self._memory_ns = np.zeros((p, N_JOINTS), dtype=np.int64)
         self.issues = IssueLog()
-        self._last_fn = np.full(n, -1, dtype=np.int64)
-        self._last_raw = np.zeros(n, dtype=np.int64)
-        self._correction = np.zeros(n, dtype=np.int64)
+        #: Per sensor: last frame number and raw timestamp, clock-jump correction (ns); plain
+        #: lists, read and written once per frame.
+        self._last_fn = [-1] * n
+        self._last_raw = [0] * n
+        self._correction = [0] * n
         self._silent = np.zeros(n, dtype=bool)
         self._ticks = 0
 
@@ -337,8 +345,8 @@ class FusionEngine:
         jump = 0
         if self._last_fn[s] >= 0:
             jump = clock_jump_ns(
-                timestamp_ns - int(self._last_raw[s]),
-                frame_number - int(self._last_fn[s]),
+                timestamp_ns - self._last_raw[s],
+                frame_number - self._last_fn[s],
                 tolerance_ns=c.jump_tolerance_ns,
             )
             if jump:
@@ -353,8 +361,8 @@ class FusionEngine:
         if frame_number > self._last_fn[s] or self._last_fn[s] < 0 or jump:
             self._last_fn[s] = frame_number
             self._last_raw[s] = timestamp_ns
-        t = timestamp_ns - int(self._correction[s])
-        return int(self._clocks[s].to_reference(t)) - c.latency_ns
+        t = timestamp_ns - self._correction[s]
+        return self._clocks[s].to_reference_ns(t) - c.latency_ns
 
     def _prepare_pending(self) -> None:
         """Clean and un-mirror every frame pushed since the last tick, all at once.
@@ -372,7 +380,7 @@ class FusionEngine:
             return
         pos = buf.pos[ps, pk, pb]
         st = buf.states[ps, pk, pb]
-        finite = np.isfinite(pos).all(axis=-1)
+        finite = lastaxis.all_finite(pos)
         bad_state = st == _BAD_STATE
         bad = (bad_state | (~finite & (st != _NOT_TRACKED))).any(axis=-1)
         st = np.where(finite & ~bad_state, st, _NOT_TRACKED).astype(np.uint8)
@@ -382,7 +390,7 @@ class FusionEngine:
         valid = ~empty
         pos = np.where(finite[..., None], pos, np.nan)
         ori = buf.ori[ps, pk, pb]
-        norm = np.sqrt(np.sum(ori * ori, axis=-1, keepdims=True))
+        norm = lastaxis.norm(ori)[..., None]
         with np.errstate(invalid="ignore", divide="ignore"):
             ori = np.where(norm > 1e-6, ori / norm, np.nan)
         conf = buf.conf[ps, pk, pb]
@@ -393,14 +401,21 @@ class FusionEngine:
         lateral, velocity = self.tracker.facing_prior(
             ps, buf.tid[ps, pk, pb][:, None], body_centres(world)[:, None], buf.ts[ps, pk]
         )
+        labelled = lateral_axis(world)
         score = rear_score(
-            world, st, self._trans[ps], lateral[:, 0], velocity[:, 0], self.config.facing
+            world,
+            st,
+            self._trans[ps],
+            lateral[:, 0],
+            velocity[:, 0],
+            self.config.facing,
+            lateral=labelled,
         )
         rear = score < 0
         # Continuity: a view whose labelled left-right axis is undefined (one shoulder and one
         # hip, a side view at the frustum edge) gives no cue at all; it keeps the decision
         # taken for the same body (tracking id) in the sensor's previous frame.
-        blind = ~np.isfinite(lateral_axis(world)).all(axis=-1) & valid & (pk > 0)
+        blind = ~lastaxis.all_finite(labelled) & valid & (pk > 0)
         if blind.any():
             bs, bk = ps[blind], pk[blind] - 1
             same = (buf.tid[bs, bk] == buf.tid[ps[blind], pk[blind], pb[blind]][:, None]) & (
@@ -491,7 +506,7 @@ class FusionEngine:
             w = view_weights(cfg.method, views)
         fused = combine(views.world, views.orientations, views.states, w)
         seen = np.asarray(views.present.any(axis=0))  # (A,)
-        measured = np.asarray(np.isfinite(fused.positions).all(axis=-1))
+        measured = np.asarray(lastaxis.all_finite(fused.positions))
         self._memory[act] = np.where(measured[..., None], fused.positions, self._memory[act])
         self._memory_ns[act] = np.where(measured, t_ns, self._memory_ns[act])
         fresh = (t_ns - self._memory_ns[act]) <= cfg.fill_s * NS_PER_S
@@ -510,7 +525,7 @@ class FusionEngine:
         # consensus of every view, whatever the method weighs (a method that leans on one
         # view would otherwise lock its errors in).
         lr = views.world[:, :, _LEFT_RIGHT]
-        have = np.asarray(np.isfinite(lr).all(axis=-1))
+        have = np.asarray(lastaxis.all_finite(lr))
         consensus = np.full(fused.positions.shape, np.nan)
         consensus[:, _LEFT_RIGHT] = weighted_mean(lr, have.astype(np.float64))
         lateral[act] = lateral_axis(consensus)
@@ -594,13 +609,14 @@ class FusionEngine:
     ) -> FloatArray:
         """Kalman filter and bone lengths for the active slots ``act`` that were ``seen``;
         arrays (A, 25, ...)."""
+        p, conf, idx = positions[seen], confidence[seen], act[seen]
+        tracked = states[seen] == _TRACKED
+        length = bone_lengths(p)  # both bone models learn from the same lengths
+        self._bones.update(p, tracked & (conf > 0.5), idx, length=length)
+        self._look.update(p, tracked, idx, length=length)
+        smooth = self._filter(p, conf, t_ns, idx)
         out = positions.copy()
-        idx = act[seen]
-        good = (states[seen] == _TRACKED) & (confidence[seen] > 0.5)
-        self._bones.update(positions[seen], good, idx)
-        self._look.update(positions[seen], states[seen] == _TRACKED, idx)
-        smooth = self._filter(positions[seen], confidence[seen], t_ns, idx)
-        out[seen] = self._bones.enforce(smooth, confidence[seen], idx)
+        out[seen] = self._bones.enforce(smooth, conf, idx)
         return out
 
     def _check_prior(
@@ -610,7 +626,7 @@ class FusionEngine:
         prior is the wrong way round (every view was un-mirrored wrongly): turn it round."""
         fwd = forward_axis(positions)
         feet, length = feet_direction(positions)
-        dot = np.sum(fwd * feet, axis=-1)
+        dot = lastaxis.dot(fwd, feet)
         against = seen & (np.where(np.isnan(dot), 0.0, dot) < -0.5) & (length > 0.1)
         flips = np.where(against, self._flip[act] + 1, 0)
         turn = flips >= 3
@@ -620,7 +636,7 @@ class FusionEngine:
 
     def _check_silent(self, t_ns: int) -> None:
         newest = self.buffer.newest()
-        ever = self._last_fn >= 0
+        ever = np.array(self._last_fn) >= 0
         silent = ever & (t_ns - newest > self.config.silent_s * NS_PER_S)
         for s in np.flatnonzero(silent & ~self._silent):
             self.issues.report(

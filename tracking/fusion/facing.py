@@ -35,6 +35,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from tracking import lastaxis
 from tracking.body import MIRROR, Joint, TrackingState
 
 FloatArray = npt.NDArray[np.float64]
@@ -49,6 +50,10 @@ _AL, _AR = int(Joint.AnkleLeft), int(Joint.AnkleRight)
 _FL, _FR = int(Joint.FootLeft), int(Joint.FootRight)
 _KL, _KR = int(Joint.KneeLeft), int(Joint.KneeRight)
 _NECK = int(Joint.Neck)
+#: Knees, ankles, feet (left, right each), gathered at once by :func:`feet_direction`.
+_LEGS: Final = np.array([_KL, _KR, _AL, _AR, _FL, _FR])
+#: The joints whose tracking says how far the feet cue can be trusted.
+_FEET_ANKLES: Final = np.array([_FL, _FR, _AL, _AR])
 
 
 @dataclass(frozen=True)
@@ -71,7 +76,7 @@ def _xz(v: FloatArray) -> tuple[FloatArray, FloatArray]:
     with ``y = 0`` (NaN when it vanishes) and its length."""
     x, z = v[..., 0], v[..., 2]
     n = np.sqrt(x * x + z * z)
-    inv = np.divide(1.0, n, out=np.full(n.shape, np.nan), where=n > 1e-9)
+    inv = 1.0 / np.where(n > 1e-9, n, np.nan)
     out = v * inv[..., None]
     out[..., 1] = 0.0
     return out, n
@@ -113,13 +118,16 @@ def feet_direction(positions: FloatArray) -> tuple[FloatArray, FloatArray]:
     ``(unit (..., 3), length (...))``; labels do not change it (both feet point the same way).
     A leg counts only while its shin stands upright (knee at least 0.7 of the shin length
     above the ankle): a kneeling leg's foot points backwards."""
-    p = np.asarray(positions, dtype=np.float64)
-    shin = p[..., [_KL, _KR], :] - p[..., [_AL, _AR], :]  # (..., 2, 3): both legs
+    legs = np.asarray(positions, dtype=np.float64)[..., _LEGS, :]  # one gather: (..., 6, 3)
+    knee, ankle, foot = legs[..., 0:2, :], legs[..., 2:4, :], legs[..., 4:6, :]
+    shin = knee - ankle  # (..., 2, 3): both legs
     with np.errstate(invalid="ignore"):
-        upright = shin[..., 1] > 0.7 * np.sqrt(np.sum(shin * shin, axis=-1))
-    v = p[..., [_FL, _FR], :] - p[..., [_AL, _AR], :]
-    use = upright & ~np.isnan(v).any(axis=-1)
-    return _xz(np.where(use[..., None], v, 0.0).sum(axis=-2))
+        upright = shin[..., 1] > 0.7 * lastaxis.norm(shin)
+    v = foot - ankle
+    nan = np.isnan(v)
+    use = upright & ~(nan[..., 0] | nan[..., 1] | nan[..., 2])
+    v = np.where(use[..., None], v, 0.0)
+    return _xz(v[..., 0, :] + v[..., 1, :])
 
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -144,19 +152,22 @@ def rear_score(
     prior_lateral: FloatArray | None = None,
     velocity: FloatArray | None = None,
     config: FacingConfig = FacingConfig(),
+    *,
+    lateral: FloatArray | None = None,
 ) -> FloatArray:
     """``(...)`` front/rear evidence of labelled bodies ``(..., 25, 3)`` (world frame, ``+y``
     up): positive says the labels are as measured (a front view), negative says mirrored (a
     rear view). ``camera_position`` ``(..., 3)``; ``prior_lateral`` ``(..., 3)`` the person's
     right-to-left axis and ``velocity`` ``(..., 3)`` (m/s) its motion, if known (NaN rows:
-    unknown)."""
-    lat = lateral_axis(positions)
+    unknown). ``lateral``: :func:`lateral_axis` of ``positions`` if the caller has it."""
+    lat = lateral_axis(positions) if lateral is None else lateral
     fwd = _left_to_forward(lat)
     to_cam, _ = _xz(np.asarray(camera_position) - positions[..., _NECK, :])
     view = _dot(fwd, to_cam)
     score = config.view * np.where(np.isnan(view), 0.0, view)
     feet, length = feet_direction(positions)
-    feet_ok = (states[..., [_FL, _FR, _AL, _AR]] != _NOT_TRACKED).sum(axis=-1) / 4.0
+    k = (states[..., _FEET_ANKLES] != _NOT_TRACKED).view(np.uint8)
+    feet_ok = (k[..., 0] + k[..., 1] + k[..., 2] + k[..., 3]) / 4.0
     reliability = np.clip(np.where(np.isnan(length), 0.0, length) / config.min_feet_m, 0, 1)
     along = _dot(fwd, feet)
     score = score + config.feet * reliability * feet_ok * np.where(np.isnan(along), 0.0, along)
