@@ -151,9 +151,9 @@ def _integer(value: Any, what: str) -> int:
 
 
 def frame_arrays_from_json(data: Any) -> FrameArrays:
-    """Parse :func:`frame_to_json` output into arrays, as strictly as :func:`frame_from_json`
-    (the same checks; :class:`ValidationError` says what is wrong) without building a
-    :class:`Body` per body: the fusion service's input path."""
+    """Parse :func:`frame_to_json` output into arrays, strictly (:class:`ValidationError` says
+    what is wrong), without building a :class:`Body` per body: the fusion service's input
+    path, and under :func:`frame_from_json`."""
     if not isinstance(data, Mapping):
         raise ValidationError(f"a frame must be a JSON object, got {type(data).__name__}")
     try:
@@ -237,44 +237,8 @@ def _hand(value: Any, what: str) -> HandState:
 
 
 def frame_from_json(data: Mapping[str, Any]) -> SensorFrame:
-    """Parse :func:`frame_to_json` output strictly; :class:`ValidationError` says what is wrong."""
-    if not isinstance(data, Mapping):
-        raise ValidationError(f"a frame must be a JSON object, got {type(data).__name__}")
-    try:
-        bodies = []
-        for i, b in enumerate(data.get("bodies", [])):
-            if not isinstance(b, Mapping):
-                raise ValidationError(f"bodies[{i}]: expected an object")
-            tid = b["tracking_id"]
-            if isinstance(tid, str):
-                tid = int(tid)
-            conf = b.get("confidence")
-            bodies.append(
-                Body(
-                    tracking_id=tid,
-                    positions=_array(b["positions"], (N_JOINTS, 3), f"bodies[{i}].positions"),
-                    states=np.asarray(_array(b["states"], (N_JOINTS,), f"bodies[{i}].states")),
-                    orientations=_array(
-                        b.get("orientations"), (N_JOINTS, 4), f"bodies[{i}].orientations"
-                    ),
-                    hand_left=_hand(b.get("hand_left", "Unknown"), f"bodies[{i}].hand_left"),
-                    hand_right=_hand(b.get("hand_right", "Unknown"), f"bodies[{i}].hand_right"),
-                    confidence=None
-                    if conf is None
-                    else _array(conf, (N_JOINTS,), f"bodies[{i}].confidence"),
-                )
-            )
-        floor = data.get("floor_plane")
-        return SensorFrame(
-            sensor_id=data["sensor_id"],
-            frame_number=data["frame_number"],
-            timestamp_ns=data["timestamp_ns"],
-            bodies=tuple(bodies),
-            floor_plane=np.full(4, np.nan) if floor is None else _array(floor, (4,), "floor_plane"),
-        )
-    except KeyError as exc:
-        raise ValidationError(f"frame JSON lacks the field {exc.args[0]!r}") from None
-    except (TypeError, ValueError) as exc:
-        if isinstance(exc, ValidationError):
-            raise
-        raise ValidationError(f"frame JSON holds a bad value ({exc})") from None
+    """Parse :func:`frame_to_json` output strictly; :class:`ValidationError` says what is wrong.
+
+    The checks are :func:`frame_arrays_from_json`'s (one parser for both paths), then each
+    body is built as a :class:`Body`, which checks its arrays once more."""
+    return frame_arrays_from_json(data).to_sensor_frame()
