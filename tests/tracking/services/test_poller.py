@@ -29,10 +29,9 @@ def replay_app(name: str = "S001C001P001R001A011.skeleton") -> FastAPI:
     return create_sensor_app(ReplaySource(rec, next(iter(rec.streams))))
 
 
-def misbehaving_app(sensor_id: str, answer: Callable[[int], Response]) -> FastAPI:
-    """A real HTTP service that speaks the protocol but answers frames with ``answer(n)``."""
+def node_app(sensor_id: str) -> FastAPI:
+    """A real HTTP service with a sensor service's description and clock resources only."""
     app = FastAPI()
-    calls = {"n": 0}
 
     @app.get("/")
     def describe() -> dict[str, Any]:
@@ -42,6 +41,14 @@ def misbehaving_app(sensor_id: str, answer: Callable[[int], Response]) -> FastAP
     def clock() -> dict[str, int]:
         now = time.time_ns()
         return {"receive_ns": now, "send_ns": now}
+
+    return app
+
+
+def misbehaving_app(sensor_id: str, answer: Callable[[int], Response]) -> FastAPI:
+    """A real HTTP service that speaks the protocol but answers frames with ``answer(n)``."""
+    app = node_app(sensor_id)
+    calls = {"n": 0}
 
     @app.get("/frames")
     async def since() -> Response:
@@ -59,17 +66,8 @@ def good_frame(sensor_id: str, n: int, t_ns: int) -> Response:
 
 def streaming_app(sensor_id: str, lines: Callable[[int], list[bytes]]) -> FastAPI:
     """A real HTTP service that streams JSON lines, the ``lines(n)`` of its n-th stream."""
-    app = FastAPI()
+    app = node_app(sensor_id)
     calls = {"n": 0}
-
-    @app.get("/")
-    def describe() -> dict[str, Any]:
-        return {"sensor_id": sensor_id}
-
-    @app.get("/clock")
-    def clock() -> dict[str, int]:
-        now = time.time_ns()
-        return {"receive_ns": now, "send_ns": now}
 
     @app.get("/frames")
     async def since(stream: float = 0) -> Response:
