@@ -38,6 +38,7 @@ import web.models  # noqa: F401
 from tracking.recording import write_recording
 from tracking.sim import simulate
 from tracking.sim.scenario import from_dict
+from tracking.startup import freeze_startup_objects
 from web import db
 from web.analysis.models import SessionAnalysis
 from web.auth.models import Role
@@ -162,8 +163,8 @@ def _load(url: str, ids: dict[str, Any]) -> dict[str, list[float]]:
     lock = threading.Lock()
     errors: list[str] = []
 
-    def worker() -> None:
-        with closing(_client(url)) as c:
+    def worker(c: httpx.Client) -> None:
+        with closing(c):
             for _ in range(ROUNDS):
                 for kind, paths in (("page", pages), ("api", api)):
                     for path in paths:
@@ -178,7 +179,14 @@ def _load(url: str, ids: dict[str, Any]) -> dict[str, list[float]]:
     with closing(_client(url)) as warm:  # first requests compile templates, warm caches
         for path in pages + _requests(ids)[1]:
             warm.get(path)
-    threads = [threading.Thread(target=worker) for _ in range(CLIENTS)]
+    # Every client logs in before any is timed: a login hashes its password (argon2, tens of
+    # milliseconds of server CPU on purpose), which would otherwise land on the first timed
+    # requests of the clients already running.
+    clients = [_client(url) for _ in range(CLIENTS)]
+    # The load generator's own full garbage collections (this process holds the simulated
+    # session's objects) would stall all its threads at once and read as server latency.
+    freeze_startup_objects()
+    threads = [threading.Thread(target=worker, args=(c,)) for c in clients]
     for t in threads:
         t.start()
     for t in threads:

@@ -24,6 +24,7 @@ from sqlalchemy.engine import Engine
 from sqlmodel import Session, col, select
 
 import web.models  # noqa: F401  (every table mapped before the first query)
+from tracking.startup import freeze_startup_objects
 from web import db
 from web.auth.models import Role, User
 from web.auth.schemas import UserCreate
@@ -99,6 +100,7 @@ def serve(
 
         application = create_app(settings)
         _hint_first_user(application.state.engine)
+        freeze_startup_objects()  # full collections would stall requests (the tail latency)
         uvicorn.run(application, host=host, port=port)
         return
     # Upgrade once here, before the workers start (each would otherwise race to migrate); with
@@ -115,7 +117,9 @@ def worker_app() -> FastAPI:
     """One worker's app (``serve --workers N``), its settings read from the environment."""
     from web.app import create_app
 
-    return create_app(_settings())
+    app = create_app(_settings())
+    freeze_startup_objects()  # full collections would stall requests (the tail latency)
+    return app
 
 
 def _hint_first_user(engine: Engine) -> None:

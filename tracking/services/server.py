@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import cProfile
 import errno
-import gc
 import os
 import signal
 import socket
@@ -18,6 +17,7 @@ import uvicorn
 from fastapi import FastAPI
 
 from tracking.errors import ErgotrackError
+from tracking.startup import freeze_startup_objects
 
 #: Seconds a stopping server waits for open responses (streams last up to 10 s) before it
 #: cancels them.
@@ -46,12 +46,8 @@ def serve(app: FastAPI, host: str, port: int) -> None:
     """Serve ``app`` in the foreground until interrupted. With ``ERGOTRACK_PROFILE=DIR`` in
     the environment the whole run is profiled (cProfile) into ``DIR/PORT-PID.prof``."""
     check_port_free(host, port)
-    # Everything made so far (modules, the app, a source's recording) lives as long as the
-    # service: out of the collector's sight, so that a full collection, which would otherwise
-    # walk those ~200 000 objects for about 100 ms and stall every frame meanwhile, walks only
-    # what the service makes while it runs.
-    gc.collect()
-    gc.freeze()
+    # A full collection would otherwise stall every frame for ~100 ms (~200 000 objects).
+    freeze_startup_objects()
 
     def run() -> None:
         uvicorn.run(
