@@ -86,7 +86,7 @@ class TaskInput:
         Action force exerted, N. 0. RULA (McAtamney & Corlett 1993, "force/load", steps 8/15)
         and REBA (Hignett & McAtamney 2000, "load/force") rate a load or a force in one item,
         in kg, and the OWAS load class is "load or force" (see
-        ``/work/shared/reference/ergonomics-methods.md`` 2.1.4, 2.2.3, 2.3): the force is
+        ``../shared/reference/ergonomics-methods.md`` 2.1.4, 2.2.3, 2.3): the force is
         scored as the mass whose weight it equals, ``force_n / g`` with the standard gravity
         ``g`` = 9.80665 m/s² (``scipy.constants.g``; CGPM 1901), and the larger of the two is
         scored (:attr:`scored_load_kg`). Not a lift (NIOSH) and not an EAWS section 3 load
