@@ -12,7 +12,6 @@ from __future__ import annotations
 import re
 import shutil
 import subprocess
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,12 +19,12 @@ from typing import Any
 
 import httpx
 import pytest
-import uvicorn
 from fastapi import FastAPI
 
-from tests.web.conftest import PASSWORD, add_user, free_port, login
+from tests.web.conftest import PASSWORD, add_user, login
 from tests.web.test_analysis import imported
 from tests.web.test_live import fusion_url, scene  # noqa: F401 (fixtures)
+from tracking.services.server import BackgroundServer
 from web.app import create_app
 from web.rig.link import HttpFusionLink
 from web.sessions import playback
@@ -51,20 +50,10 @@ pytestmark = pytest.mark.skipif(
 @pytest.fixture
 def server(app: FastAPI) -> Iterator[str]:
     """The app served by uvicorn on a free loopback port, in a thread."""
-    port = free_port()
-    config = uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", lifespan="off")
-    instance = uvicorn.Server(config)
-    thread = threading.Thread(target=instance.run, daemon=True)
-    thread.start()
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 10
-    while not instance.started:
-        assert time.monotonic() < deadline, "uvicorn did not start"
-        time.sleep(0.05)
-    assert httpx.get(f"{url}/api/health").json() == {"ok": True}
-    yield url
-    instance.should_exit = True
-    thread.join(timeout=10)
+    with BackgroundServer(app) as srv:
+        url = srv.url.rstrip("/")
+        assert httpx.get(f"{url}/api/health").json() == {"ok": True}
+        yield url
 
 
 def wait_for(page: Any, condition: Any, what: str, seconds: float = 15) -> None:
@@ -193,16 +182,8 @@ def test_live_view_draws_the_fused_person(
     link = HttpFusionLink(fusion_url)
     app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
     add_user(app, "eva")
-    port = free_port()
-    config = uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", lifespan="off")
-    instance = uvicorn.Server(config)
-    thread = threading.Thread(target=instance.run, daemon=True)
-    thread.start()
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 10
-    while not instance.started:
-        assert time.monotonic() < deadline, "uvicorn did not start"
-        time.sleep(0.05)
+    srv = BackgroundServer(app).start()
+    url = srv.url.rstrip("/")
     try:
         with sync_api.sync_playwright() as p:
             browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
@@ -230,8 +211,7 @@ def test_live_view_draws_the_fused_person(
             finally:
                 browser.close()
     finally:
-        instance.should_exit = True
-        thread.join(timeout=10)
+        srv.stop()
         link.close()
 
 
