@@ -24,6 +24,21 @@ from tracking.services.sources import ReplaySource
 from tracking.sources import read_ntu
 
 
+def poll_apps(
+    apps: list[FastAPI], seconds: float
+) -> tuple[list[tuple[str, FrameArrays, int]], list[Any]]:
+    """Serve ``apps`` on loopback and poll them all for ``seconds``: what the poller passed
+    on, and its node for each app, in order."""
+    servers = [BackgroundServer(a).start() for a in apps]
+    try:
+        poller, got = asyncio.run(poll_for([s.url for s in servers], seconds))
+    finally:
+        for s in servers:
+            s.stop()
+    by_url = {n.url: n for n in poller.nodes.values()}
+    return got, [by_url[s.url] for s in servers]
+
+
 def replay_app(name: str = "S001C001P001R001A011.skeleton") -> FastAPI:
     rec = read_ntu(shared_data("ntu-rgbd") / name)
     return create_sensor_app(ReplaySource(rec, next(iter(rec.streams))))
@@ -200,14 +215,8 @@ def test_misbehaving_sensors_are_rejected_and_stall_nobody() -> None:
         slow,
         replay_app(),
     ]
-    servers = [BackgroundServer(a).start() for a in apps]
-    try:
-        poller, got = asyncio.run(poll_for([s.url for s in servers], 2.0))
-    finally:
-        for s in servers:
-            s.stop()
-    nodes = {n.url: n for n in poller.nodes.values()}
-    bad, big, old, jump, slow_node, healthy = (nodes[s.url] for s in servers)
+    got, nodes = poll_apps(apps, 2.0)
+    bad, big, old, jump, slow_node, healthy = nodes
     assert bad.rejected["malformed"] > 3 and bad.frames > 3
     assert big.rejected["oversized"] > 3 and big.frames == 0
     assert old.rejected["out_of_order"] > 3 and old.frames == 1
@@ -261,14 +270,8 @@ def test_misbehaving_streams_are_rejected_line_by_line() -> None:
         streaming_app("jump", jumping),
         replay_app(),
     ]
-    servers = [BackgroundServer(a).start() for a in apps]
-    try:
-        poller, got = asyncio.run(poll_for([s.url for s in servers], 2.0))
-    finally:
-        for s in servers:
-            s.stop()
-    nodes = {n.url: n for n in poller.nodes.values()}
-    mixed_node, big_node, jump, healthy = (nodes[s.url] for s in servers)
+    got, nodes = poll_apps(apps, 2.0)
+    mixed_node, big_node, jump, healthy = nodes
     assert mixed_node.rejected["malformed"] > 3 and mixed_node.rejected["out_of_order"] > 3
     assert mixed_node.frames > 6
     assert big_node.rejected["oversized"] > 3 and big_node.frames > 3
