@@ -115,6 +115,19 @@ def make_recording(n_frames: int = 90, seed: int = 0) -> Recording:
     return Recording(sensors=(SensorInfo("k0"), SensorInfo("k1")), streams=streams)
 
 
+def write_bodiless_recording(path: Path, n_frames: int = 30) -> Path:
+    """:func:`make_recording`'s frames with every body taken out, written to ``path``: a
+    valid recording that no analysis can use."""
+    empty = make_recording(n_frames)
+    for stream in empty.streams.values():
+        # The streams are frozen; emptying their body arrays in place keeps frames and clocks.
+        object.__setattr__(stream, "body_frame", stream.body_frame[:0])
+        for name in ("tracking_id", "positions", "states", "orientations", "hand_states"):
+            object.__setattr__(stream, name, getattr(stream, name)[:0])
+    write_recording(path, empty)
+    return path
+
+
 @pytest.fixture
 def recording_file(tmp_path: Path) -> Path:
     path = tmp_path / "roof-antenna.etrec"

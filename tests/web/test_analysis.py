@@ -9,9 +9,8 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from sqlmodel import Session
 
-from tests.web.conftest import WORKER, make_recording
+from tests.web.conftest import WORKER, write_bodiless_recording
 from tests.web.test_sessions_assessments import upload
-from tracking.recording import write_recording
 from web.analysis.engine import station_input
 from web.stations.models import Station, Task
 from web.workers.models import Worker
@@ -116,13 +115,7 @@ def test_cameras_without_poses_are_not_fused_and_no_skeleton_fails_but_keeps_the
     a = expert.get(f"/api/sessions/{row['id']}/analysis").json()
     assert a["status"] == "done" and "not fused: no poses" in a["skeleton"]
 
-    empty = make_recording(30)
-    for stream in empty.streams.values():
-        object.__setattr__(stream, "body_frame", stream.body_frame[:0])
-        for name in ("tracking_id", "positions", "states", "orientations", "hand_states"):
-            object.__setattr__(stream, name, getattr(stream, name)[:0])
-    path = tmp_path / "nobody.etrec"
-    write_recording(path, empty)
+    path = write_bodiless_recording(tmp_path / "nobody.etrec")
     wid = expert.post("/api/workers", json=WORKER | {"code": "W-2"}).json()["id"]
     response = upload(expert, path, row["station_id"], wid)
     assert response.status_code == 201, response.text  # type: ignore[attr-defined]

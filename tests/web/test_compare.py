@@ -116,15 +116,9 @@ def test_compare_bad_input_is_a_clear_error(
     assert page.status_code == 422 and "two different sessions" in page.text
 
     # A session whose analysis failed (no body frames) cannot be compared: 409.
-    from tests.web.conftest import make_recording
+    from tests.web.conftest import write_bodiless_recording
 
-    empty = make_recording(30)
-    for stream in empty.streams.values():
-        object.__setattr__(stream, "body_frame", stream.body_frame[:0])
-        for name in ("tracking_id", "positions", "states", "orientations", "hand_states"):
-            object.__setattr__(stream, name, getattr(stream, name)[:0])
-    path = tmp_path / "nobody.etrec"
-    write_recording(path, empty)
+    path = write_bodiless_recording(tmp_path / "nobody.etrec")
     b = upload(expert, path, sid, wid).json()["id"]  # type: ignore[attr-defined]
     failed = expert.get("/api/sessions/compare", params={"a": a, "b": b})
     assert failed.status_code == 409 and "no finished analysis" in failed.json()["error"]
