@@ -306,11 +306,19 @@ def _run_all(out: Path, names: tuple[str, ...]) -> dict[str, Any]:
         "sheets": lambda p: sheets(json_path=p),
         "web": lambda p: web(json_path=p),
     }
+    here = Path(__file__).resolve().parent
     try:
         commit = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True,
-            cwd=Path(__file__).resolve().parent,
+            cwd=here,
         ).stdout.strip()  # fmt: skip
+        # Figures from uncommitted code are not the commit's: say so.
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+            text=True, check=True, cwd=here,
+        ).stdout.strip()  # fmt: skip
+        if dirty:
+            commit += " (with uncommitted changes)"
     except (OSError, subprocess.CalledProcessError):
         commit = "unknown (not a git checkout)"
     facts: dict[str, Any] = {
@@ -328,6 +336,11 @@ def _run_all(out: Path, names: tuple[str, ...]) -> dict[str, Any]:
     for name in names:
         console.rule(f"bench {name}")
         start = time.perf_counter()
+        own: dict[str, Any] = {
+            **{k: facts[k] for k in ("command", "commit", "machine")},
+            "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+            "load_before": round(os.getloadavg()[0], 2),
+        }
         try:
             commands[name](out / f"{name}.json")
         except typer.Exit as exc:  # the benchmark's own error, already printed
@@ -336,6 +349,13 @@ def _run_all(out: Path, names: tuple[str, ...]) -> dict[str, Any]:
             facts["failed"][name] = f"{type(exc).__name__}: {exc}"
             console.print(f"[red]bench {name} failed:[/] {exc}")
         facts["wall_s"][name] = round(time.perf_counter() - start, 1)
+        own |= {"load_after": round(os.getloadavg()[0], 2), "wall_s": facts["wall_s"][name]}
+        if name in facts["failed"]:
+            own["failed"] = facts["failed"][name]
+        # Each benchmark's own facts beside its JSON: a folder filled by several runs (one
+        # benchmark rerun, or benchmarks run on several machines) still says where each
+        # table came from.
+        (out / f"{name}.run.json").write_text(json.dumps(own, indent=2) + "\n", encoding="utf-8")
     facts["load_after"] = round(os.getloadavg()[0], 2)
     (out / "run.json").write_text(json.dumps(facts, indent=2) + "\n", encoding="utf-8")
     return facts

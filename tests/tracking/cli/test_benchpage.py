@@ -92,3 +92,44 @@ def test_bench_all_runs_the_chosen_benchmarks_and_records_the_run(tmp_path: Path
     assert "format_dtrack_us" in json.loads((tmp_path / "export.json").read_text("utf-8"))
     page = render(tmp_path)
     assert "| format one 20-joint DTrack frame |" in page
+
+
+def test_a_folder_filled_by_several_runs_says_where_each_table_came_from(
+    tmp_path: Path,
+) -> None:
+    runs = {
+        "export": {"command": "ergotrack bench all --json out --only export",
+                   "commit": "abc1234", "date": "2026-12-19 20:00 UTC", "machine": "m",
+                   "load_before": 0.2, "load_after": 0.3, "wall_s": 4.0},
+        "registration": {"command": "ergotrack bench all --json out --only registration",
+                         "commit": "def5678", "date": "2026-12-19 23:00 UTC", "machine": "m",
+                         "load_before": 6.0, "load_after": 7.5, "wall_s": 900.0},
+    }  # fmt: skip
+    for name, facts in runs.items():
+        (tmp_path / f"{name}.run.json").write_text(json.dumps(facts), encoding="utf-8")
+    (tmp_path / "export.json").write_text(
+        json.dumps({"format_dtrack_us": 80.0, "naive_baseline_us": 900.0}), encoding="utf-8"
+    )
+    (tmp_path / "registration.json").write_text(
+        json.dumps(_registration({"view-bias": [2.0, 3.0, 4.0], "view-field": [4.0, 4.5, 4.8]})),
+        encoding="utf-8",
+    )
+    lines = render(tmp_path).splitlines()
+    assert not any(x.startswith("* commit:") for x in lines[:8])
+    export = lines.index("## Export (`ergotrack bench export`)")
+    registration = lines.index("## Registration (`ergotrack bench registration`)")
+    assert lines[export + 2 : export + 4] == [
+        "* command: `ergotrack bench all --json out --only export`",
+        "* commit: abc1234",
+    ]
+    assert "* commit: def5678" in lines[registration : registration + 8]
+    assert "* load (1 min) before / after: 6.0 / 7.5" in lines[registration : registration + 8]
+
+
+def test_bench_all_writes_each_benchmarks_own_run_facts(tmp_path: Path) -> None:
+    res = CliRunner().invoke(app, ["all", "--json", str(tmp_path), "--only", "export"])
+    assert res.exit_code == 0, res.output
+    own = json.loads((tmp_path / "export.run.json").read_text(encoding="utf-8"))
+    assert own["command"].endswith("--only export") and own["commit"]
+    assert own["wall_s"] >= 0 and "failed" not in own
+    assert isinstance(own["load_before"], float) and isinstance(own["load_after"], float)
