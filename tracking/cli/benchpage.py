@@ -399,26 +399,65 @@ class _ChainMap(dict[str, Any]):
         super().__init__({**rest, **first})
 
 
+def _model_docs(doc: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
+    """One document per error model (``{"value": doc}`` for a benchmark without models)."""
+    models = doc.get("error_models")
+    by_model = doc.get("by_error_model")
+    if isinstance(models, list) and isinstance(by_model, Mapping):
+        # A figure measured once for the run (a timing) stands at the top level only: each
+        # error model's column falls back to it.
+        return {str(m): _ChainMap(by_model[m], doc) for m in models if m in by_model}
+    return {"value": doc}
+
+
+def verdicts(name: str, doc: Mapping[str, Any] | None) -> list[tuple[str, str]]:
+    """``(label, verdict)`` of every figure of ``name`` with a target: "**met**",
+    "**not met**" or "not measured"."""
+    if doc is None:
+        return [(f.label, "not measured") for f in SPECS.get(name, []) if f.target]
+    docs = _model_docs(doc)
+    return [
+        (f.label, _met([f.value(d) for d in docs.values()], f))
+        for f in SPECS.get(name, [])
+        if f.target
+    ]
+
+
+def summary(docs: Mapping[str, Mapping[str, Any] | None]) -> list[str]:
+    """The page's first table: per benchmark, how many targets are met, and which are not."""
+    lines = [
+        "## Targets at a glance",
+        "",
+        "| benchmark | met | not met | not measured |",
+        "|---|---|---|---|",
+    ]
+    for name in BENCHMARKS:
+        v = verdicts(name, docs.get(name))
+        if not v:
+            continue
+        met = sum(1 for _, x in v if x == "**met**")
+        missed = [label for label, x in v if x == "**not met**"]
+        unmeasured = sum(1 for _, x in v if x == "not measured")
+        lines.append(
+            f"| {name} | {met} of {len(v)} | {'; '.join(missed) if missed else '-'} "
+            f"| {unmeasured or '-'} |"
+        )
+    return [*lines, ""]
+
+
 def table(name: str, doc: Mapping[str, Any] | None) -> list[str]:
     """The markdown lines of one benchmark's section."""
     lines = [f"## {name.capitalize()} (`ergotrack bench {name}`)", ""]
     if doc is None:
         return [*lines, "Not run: no JSON in this run.", ""]
-    models = doc.get("error_models")
-    by_model = doc.get("by_error_model")
-    docs: dict[str, Mapping[str, Any]]
-    if isinstance(models, list) and isinstance(by_model, Mapping):
-        # A figure measured once for the run (a timing) stands at the top level only: each
-        # error model's column falls back to it.
-        docs = {str(m): _ChainMap(by_model[m], doc) for m in models if m in by_model}
+    docs = _model_docs(doc)
+    if len(docs) > 1 or "value" not in docs:
         seeds = ", ".join(str(s) for s in doc.get("seeds", []))
         lines += [
             f"Seeds {seeds}; each value the median over the seeds [min-max]; one column per "
             "error model of the simulator; a target is met when every model meets it.",
             "",
         ]
-    else:
-        docs = {"value": doc}
     head = ["figure", *docs, "baseline (same run)", "target", "met"]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for f in SPECS.get(name, []):
@@ -488,6 +527,7 @@ def render(json_dir: Path) -> str:
             "timing is only comparable with the baseline beside it.",
             "",
         ]
+    lines += summary(docs)
     for name in BENCHMARKS:
         doc = docs[name]
         section = table(name, doc)

@@ -56,6 +56,12 @@ def test_the_page_shows_values_spread_baseline_target_and_verdict(tmp_path: Path
     assert dtrack == (
         "| format one 20-joint DTrack frame | 120.0 µs | 900.0 µs | < 100 µs | **not met** |"
     )
+    # The first table lists, per benchmark, the targets met and by name those missed.
+    glance = lines.index("## Targets at a glance")
+    export = next(x for x in lines[glance:] if x.startswith("| export |"))
+    assert export == "| export | 0 of 3 | format one 20-joint DTrack frame | 2 |"
+    reg = next(x for x in lines[glance:] if x.startswith("| registration |"))
+    assert "ours, 90°: position error, median" in reg and "| recording |" in page
     # A benchmark without JSON says so; a failed one says why.
     assert "## Recording (`ergotrack bench recording`)" in lines
     assert lines[lines.index("## Recording (`ergotrack bench recording`)") + 2] == (
