@@ -326,14 +326,14 @@ SPECS: Final[dict[str, list[Figure]]] = {
     "export": [
         Figure("format one 20-joint DTrack frame", at("format_dtrack_us"),
                at("naive_baseline_us"), ("<", 100.0), "µs"),
-        Figure("BVH round trip, Tracked joints: median (baseline: bones along the fused "
-               "directions)", at("bvh_round_trip", "tracked", "median_mm"),
-               at("bvh_round_trip", "baseline_fused_directions_tracked", "median_mm"),
-               ("<", 5.0), "mm"),
+        Figure("BVH round trip, Tracked joints: median (baseline: the 25-joint file, one "
+               "rotation per joint)", at("bvh_round_trip", "tracked", "median_mm"),
+               at("bvh_round_trip", "baseline_kinect_joints_tracked", "median_mm"),
+               ("<", 5.0), "mm", digits=3),
         Figure("BVH round trip, Tracked joints: p95",
                at("bvh_round_trip", "tracked", "p95_mm"),
-               at("bvh_round_trip", "baseline_fused_directions_tracked", "p95_mm"),
-               ("<", 15.0), "mm"),
+               at("bvh_round_trip", "baseline_kinect_joints_tracked", "p95_mm"),
+               ("<", 15.0), "mm", digits=3),
     ],
     "ergonomics": _ergonomics(),
     "sheets": _sheets(),
