@@ -77,7 +77,8 @@ class Figure:
     """One row: ``value`` and ``baseline`` read from a benchmark's JSON (one error model's
     document for an accuracy benchmark), ``target`` as ``(op, bound)`` with ``op`` one of
     ``<``, ``<=``, ``>``, ``>=``, ``==`` (``None``: reported, no target). ``spread`` reads the
-    figure's per-seed spread (default: the value's path with ``_spread``, where given)."""
+    figure's per-seed spread (default: the value's path with ``_spread``, where given).
+    ``judge="max"`` holds the target against the worst seed instead of the median."""
 
     label: str
     value: Getter
@@ -86,6 +87,9 @@ class Figure:
     unit: str = ""
     spread: Getter | None = None
     digits: int = 1
+    #: Which per-seed figure the target judges: the median over the seeds, or (for counts
+    #: of events that must never happen, such as swaps) the worst seed.
+    judge: str = "median"
 
 
 _OPS: Final[dict[str, Callable[[float, float], bool]]] = {
@@ -243,10 +247,12 @@ def _fusion() -> list[Figure]:
                at("methods", "ours_causal", "coverage_body"), (">=", 0.95), digits=3),
         Figure("ours: coverage (all 25 joints), one worker", at("methods", "ours", "coverage"),
                at("methods", "ours_causal", "coverage"), None, digits=3),
-        Figure("ours: left/right swaps, two workers", at("two_workers", "ours", "lr_swaps"),
-               None, ("==", 0.0), digits=0),
-        Figure("ours: id switches, two workers", at("two_workers", "ours", "id_switches"),
-               None, ("==", 0.0), digits=0),
+        Figure("ours: left/right swaps, two workers (every seed)",
+               at("two_workers", "ours", "lr_swaps"), None, ("==", 0.0), digits=0,
+               judge="max"),
+        Figure("ours: id switches, two workers (every seed)",
+               at("two_workers", "ours", "id_switches"), None, ("==", 0.0), digits=0,
+               judge="max"),
         Figure("offline fusion, 6 sensors x 1 person (CPU s per hour; baseline tick by tick)",
                at("offline_seconds_per_hour", "6_sensors_1_person"),
                at("offline_seconds_per_hour", "tick_by_tick", "6_sensors_1_person"),
@@ -384,6 +390,8 @@ def _with_spread(doc: Mapping[str, Any], f: Figure) -> str:
 def _met(values: Sequence[Any], f: Figure) -> str:
     if f.target is None:
         return ""
+    if f.judge == "max":
+        values = [v["max"] if _is_spread(v) else v for v in values]
     xs = [_number(v) for v in values]
     if not xs or any(x is None for x in xs):
         return "not measured"

@@ -139,3 +139,23 @@ def test_bench_all_writes_each_benchmarks_own_run_facts(tmp_path: Path) -> None:
     assert own["command"].endswith("--only export") and own["commit"]
     assert own["wall_s"] >= 0 and "failed" not in own
     assert isinstance(own["load_before"], float) and isinstance(own["load_after"], float)
+
+
+def test_a_count_that_must_stay_zero_is_judged_on_its_worst_seed(tmp_path: Path) -> None:
+    from tracking.evaluation import spread
+
+    # bench fusion writes each figure as its spread over the seeds.
+    two = {"ours": {"lr_swaps": spread([0.0, 14.0, 0.0]), "id_switches": spread([0.0] * 3)}}
+    fusion = {
+        "seeds": [9001, 9002, 9003],
+        "error_models": ["view-bias"],
+        "by_error_model": {"view-bias": {"two_workers": two}},
+        "two_workers": two,
+    }
+    (tmp_path / "fusion.json").write_text(json.dumps(fusion), encoding="utf-8")
+    lines = render(tmp_path).splitlines()
+    swaps = next(x for x in lines if x.startswith("| ours: left/right swaps"))
+    # The median seed has none, one seed has 14: not met.
+    assert swaps.endswith("| 0 [0-14] |  | == 0 | **not met** |"), swaps
+    switches = next(x for x in lines if x.startswith("| ours: id switches"))
+    assert switches.endswith("| == 0 | **met** |"), switches
