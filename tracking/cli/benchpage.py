@@ -192,8 +192,10 @@ def _sheets() -> list[Figure]:
         ("critical postures: recall", ("critical_recall",), (">=", 0.95)),
         ("critical postures: precision", ("critical_precision",), (">=", 0.9)),
         ("critical postures: holding-time error", ("holding_time_error_s",), None),
-        ("EAWS posture points error", ("eaws_posture_points_error",), None),
-        ("frame-level agreement (secondary)", ("frame_agreement",), None),
+        ("EAWS posture points, absolute error", ("eaws_posture_points_error", "absolute"), None),
+        ("frame-level RULA agreement (secondary)", ("frame_agreement", "rula"), None),
+        ("frame-level REBA agreement (secondary)", ("frame_agreement", "reba"), None),
+        ("share of task time no sensor observed", ("unobserved_share",), None),
     ):
         unit = "pp" if "MAE" in label else ("s" if "time error" in label else "")
         rows.append(
@@ -414,7 +416,21 @@ def _model_docs(doc: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
     if isinstance(models, list) and isinstance(by_model, Mapping):
         # A figure measured once for the run (a timing) stands at the top level only: each
         # error model's column falls back to it.
-        return {str(m): _ChainMap(by_model[m], doc) for m in models if m in by_model}
+        out: dict[str, Mapping[str, Any]] = {}
+        for m in models:
+            if m not in by_model:
+                continue
+            # A part of the run with its own per-model documents (the sheet benchmark's
+            # static test) gives each model's column its own part, not the pooled one.
+            own = {
+                k: v["by_error_model"][m]
+                for k, v in doc.items()
+                if isinstance(v, Mapping)
+                and isinstance(v.get("by_error_model"), Mapping)
+                and m in v["by_error_model"]
+            }
+            out[str(m)] = _ChainMap({**by_model[m], **own}, doc)
+        return out
     return {"value": doc}
 
 

@@ -159,3 +159,26 @@ def test_a_count_that_must_stay_zero_is_judged_on_its_worst_seed(tmp_path: Path)
     assert swaps.endswith("| 0 [0-14] |  | == 0 | **not met** |"), swaps
     switches = next(x for x in lines if x.startswith("| ours: id switches"))
     assert switches.endswith("| == 0 | **met** |"), switches
+
+
+def test_a_part_with_its_own_error_models_fills_each_models_column(tmp_path: Path) -> None:
+    from tracking.evaluation import spread
+
+    def static(agreement: list[float]) -> dict[str, object]:
+        return {"fused": {"rula_grand_agreement": spread(agreement)},
+                "one_camera": {"rula_grand_agreement": spread([0.8, 0.8])}}  # fmt: skip
+
+    sheets = {
+        "seeds": [9001, 9002],
+        "error_models": ["view-bias", "view-field"],
+        "by_error_model": {"view-bias": {}, "view-field": {}},
+        "static": {"rula_grand_agreement": 0.9, "by_error_model": {
+            "view-bias": static([0.9, 1.0]), "view-field": static([1.0, 1.0])}},
+    }  # fmt: skip
+    (tmp_path / "sheets.json").write_text(json.dumps(sheets), encoding="utf-8")
+    row = next(
+        x for x in render(tmp_path).splitlines() if x.startswith("| static test: RULA grand")
+    )
+    assert row.endswith(
+        "| 0.950 [0.900-1.000] | 1.000 [1.000-1.000] | 0.800 | >= 0.97 | **not met** |"
+    )
