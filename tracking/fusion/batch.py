@@ -12,7 +12,9 @@ the number of numpy calls per tick. Here each stage works on whole blocks
    with the person's left-right axis as the prior, that axis voted by all the person's views
    around the instant (each view's labelled axis signed by its own score without prior,
    summed over :data:`FACING_WINDOW_S`); a view without a left-right axis keeps its
-   tracklet's neighbouring decision; rear views un-mirrored;
+   tracklet's neighbouring decision; a tracklet that never has one (shoulders and hips
+   hidden) is a rear view where the person's forward direction, voted nearest in time,
+   points away from its camera; rear views un-mirrored;
 4. every tracklet interpolated to the fusion instants
    (:func:`~tracking.fusion.align.interpolate_bodies`, the live buffer's rule: both
    neighbouring frames must hold the body, no gap over ``max_gap_ns``);
@@ -348,7 +350,53 @@ def _facing(
     score = rear_score(rows.world, rows.states, cams, prior, row_vel, fc, lateral=lat)
     rear = score < 0
     known = lastaxis.all_finite(lat)
-    return _fill_along(rear, known, rows.tracklet)
+    rear = _fill_along(rear, known, rows.tracklet)
+    # A tracklet that never shows a left-right axis (shoulders and hips not tracked: a body
+    # half hidden behind the car) has no labels of its own to judge. Its camera sees the
+    # person's back when the person's forward direction, the axis voted nearest in time by
+    # any of the person's views, points away from it.
+    blind = ~_any_along(known, rows.tracklet) & mine
+    if blind.any():
+        near = _nearest_in_time(axis)[owner_of_row[blind], tick[blind]]
+        with np.errstate(invalid="ignore"):
+            where = np.nanmean(rows.world[blind], axis=1)
+        to_cam = cams[blind] - where
+        facing = _left_to_forward_xz(near)
+        along = facing[:, 0] * to_cam[:, 0] + facing[:, 2] * to_cam[:, 2]
+        rear[blind] = np.where(np.isfinite(along), along < 0, rear[blind])
+    return rear
+
+
+def _any_along(flags: npt.NDArray[np.bool_], group: IntArray) -> npt.NDArray[np.bool_]:
+    """``(n,)`` whether any row of the same ``group`` (rows sorted by group) is flagged."""
+    if flags.size == 0:
+        return flags
+    starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    per = np.logical_or.reduceat(flags, starts)
+    return np.asarray(np.repeat(per, np.diff(np.r_[starts, flags.size])))
+
+
+def _nearest_in_time(axis: FloatArray) -> FloatArray:
+    """``(P, T, 3)`` each instant's value of ``axis`` (P, T, 3), or where it is NaN the value
+    at the nearest instant that has one (the earlier on a tie; NaN if none)."""
+    p_n, t_n = axis.shape[:2]
+    if t_n == 0:
+        return axis
+    known = lastaxis.all_finite(axis)
+    idx = np.arange(t_n)
+    prev = np.maximum.accumulate(np.where(known, idx, -1), axis=1)
+    nxt = np.minimum.accumulate(np.where(known, idx, t_n)[:, ::-1], axis=1)[:, ::-1]
+    d_prev = np.where(prev >= 0, idx - prev, t_n + 1)
+    d_next = np.where(nxt < t_n, nxt - idx, t_n + 1)
+    pick = np.where(d_prev <= d_next, prev, nxt)
+    ok = np.minimum(d_prev, d_next) <= t_n
+    out = axis[np.arange(p_n)[:, None], np.clip(pick, 0, t_n - 1)]
+    return np.asarray(np.where(ok[..., None], out, np.nan))
+
+
+def _left_to_forward_xz(lat: FloatArray) -> FloatArray:
+    """``left x up`` of horizontal ``(..., 3)`` axes (``+y`` up): ``(-z, 0, x)``."""
+    return np.stack([-lat[..., 2], np.zeros(lat.shape[:-1]), lat[..., 0]], axis=-1)
 
 
 def measure(

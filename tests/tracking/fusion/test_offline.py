@@ -259,3 +259,48 @@ def test_bad_values_offline_are_reported_and_cleaned(one_person: Recording) -> N
     assert stream.n_bodies > 100 and np.isfinite(stream.positions[stream.states > 0]).all()
     with pytest.raises(ValidationError, match="not a rigid transform"):
         fuse_recording(one_person, {"k0": np.diag([2.0, 1, 1, 1])})
+
+
+def test_a_view_without_shoulders_and_hips_is_judged_by_the_persons_heading() -> None:
+    """A tracklet whose bodies never show a left-right axis (shoulders and hips not tracked)
+    takes its front/rear decision from where the person faces, as the person's other views
+    have voted it nearest in time: the camera behind the person sees the back."""
+    from tracking.body import MIRROR
+    from tracking.fusion.batch import _facing, _Rows
+    from tracking.fusion.facing import forward_axis
+    from tracking.fusion.synthetic import TEMPLATE
+
+    body = TEMPLATE - TEMPLATE.mean(axis=0) + np.array([0.0, 1.0, 0.0])
+    fwd = forward_axis(body)
+    cams = np.stack([3.0 * fwd, -3.0 * fwd])  # 0 in front of the person, 1 behind it
+    cams[:, 1] = 1.5
+    n = 20
+    tracked = np.full(N_JOINTS, int(TrackingState.Tracked), dtype=np.uint8)
+    hidden = tracked.copy()
+    from tracking.body import Joint
+
+    for j in (Joint.ShoulderLeft, Joint.ShoulderRight, Joint.HipLeft, Joint.HipRight):
+        hidden[int(j)] = int(TrackingState.NotTracked)
+    back = body[MIRROR].copy()  # the SDK labels a rear view as if it were a front one
+    back[hidden == int(TrackingState.NotTracked)] = np.nan
+    # Sensor 0 sees the front for the first half; sensor 1 the hidden back for the second.
+    world = np.concatenate([np.repeat(body[None], n // 2, 0), np.repeat(back[None], n // 2, 0)])
+    states = np.concatenate(
+        [np.repeat(tracked[None], n // 2, 0), np.repeat(hidden[None], n // 2, 0)]
+    )
+    half = np.arange(n // 2)
+    rows = _Rows(
+        sensor=np.r_[np.zeros(n // 2), np.ones(n // 2)].astype(np.int64),
+        t_ns=np.r_[half, half + n // 2].astype(np.int64) * P,
+        frame=np.r_[half, half + n // 2].astype(np.int64),
+        tid=np.r_[np.full(n // 2, 7), np.full(n // 2, 9)].astype(np.uint64),
+        cam=world.copy(),
+        world=world,
+        states=states,
+        ori=np.full((n, N_JOINTS, 4), np.nan),
+        conf=np.ones((n, N_JOINTS)),
+        tracklet=np.r_[np.zeros(n // 2), np.ones(n // 2)].astype(np.int64),
+    )
+    rear = _facing(rows, np.zeros(n, dtype=np.int64), cams, 0, P, n, 1, FusionConfig())
+    assert not rear[: n // 2].any(), "the front view was taken for a rear one"
+    assert rear[n // 2 :].all(), "the camera behind the person was not taken for a rear view"
