@@ -81,7 +81,11 @@ def _appearance(mine: FloatArray, theirs: FloatArray, c: AssociationConfig) -> f
     scale = appearance_scale(mine, theirs, c.appearance_min_bones)
     if np.isnan(scale):
         return 1.0
-    z = (scale - 1.0) / c.appearance_sigma
+    # The gate is set for whole bodies; a scale read from fewer bones (a body half hidden)
+    # is that much less certain: its spread grows as one over the root of the bones shared.
+    shared = int((np.isfinite(mine) & np.isfinite(theirs)).sum())
+    sigma = c.appearance_sigma * np.sqrt(max(len(mine) / max(shared, 1), 1.0))
+    z = (scale - 1.0) / sigma
     return None if abs(z) > c.appearance_gate else z * z
 
 
