@@ -56,7 +56,7 @@ import numpy.typing as npt
 
 from tracking.fusion.align import AlignConfig
 from tracking.fusion.engine import FusedFrame, FusionConfig, FusionEngine
-from tracking.fusion.metrics import Scores, Track, match, observed_at, score, truth_at
+from tracking.fusion.metrics import Scores, Track, match, observed_at, score, seen_at, truth_at
 from tracking.fusion.offline import fuse_frames
 from tracking.recording import Recording
 from tracking.sync import ClockModel
@@ -93,7 +93,10 @@ def _track(frames: list[FusedFrame]) -> Track:
 
 
 def _oracles(
-    frames: list[FusedFrame], truth: dict[str, FloatArray], observed: dict[str, Any]
+    frames: list[FusedFrame],
+    truth: dict[str, FloatArray],
+    observed: dict[str, Any],
+    in_view: dict[str, Any] | None = None,
 ) -> dict[str, Scores]:
     """``best_single`` and ``best_fixed`` from the views kept in ``frames``."""
     track = _track(frames)
@@ -122,10 +125,10 @@ def _oracles(
         single.append(best)
         for s in range(n_s):
             fixed[s].append(per_sensor[s])
-    out = {"best_single": score(single, truth, observed)}
+    out = {"best_single": score(single, truth, observed, seen=in_view)}
     candidates = []
     for k in range(n_s):
-        sc = score(fixed[k], truth, observed)
+        sc = score(fixed[k], truth, observed, seen=in_view)
         seen = sum(len(x) for x in fixed[k]) / max(sum(len(x) for x in single), 1)
         if seen >= 0.25 and np.isfinite(sc.mpjpe_mm):
             candidates.append((sc.mpjpe_mm, k, sc))
@@ -180,11 +183,12 @@ def evaluate(
         ts = np.array([f.timestamp_ns for f in frames], dtype=np.int64)
         truth = truth_at(rec.truth.persons, ts)
         observed = observed_at(rec, ts)
+        seen = seen_at(rec, ts)
         name = "ours_causal" if method == "ours" else method
         track = _track(frames)
-        results[name] = score(track, truth, observed)
+        results[name] = score(track, truth, observed, seen=seen)
         if method == "ours":
-            results.update(_oracles(frames, truth, observed))
+            results.update(_oracles(frames, truth, observed, seen))
             extra["bone_sd_mm"]["ours_causal"] = _bone_sd_mm(track)
             if seconds:
                 extra["cpu_seconds_per_hour"]["tick_by_tick"] = cpu / seconds * 3600
@@ -198,7 +202,10 @@ def evaluate(
         for t in range(off.t_ns.shape[0])
     ]
     results["ours"] = score(
-        track, truth_at(rec.truth.persons, off.t_ns), observed_at(rec, off.t_ns)
+        track,
+        truth_at(rec.truth.persons, off.t_ns),
+        observed_at(rec, off.t_ns),
+        seen=seen_at(rec, off.t_ns),
     )
     extra["bone_sd_mm"]["ours"] = _bone_sd_mm(track)
     return {m: results[m] for m in ALL_METHODS if m in results}, extra
@@ -306,6 +313,7 @@ def _targets(
         and ours["mpjpe_mm"] < one["best_fixed"]["mpjpe_mm"],
         "paper_beats_average": one["paper"]["mpjpe_mm"] < one["average"]["mpjpe_mm"],
         "ours_coverage_body_at_least_0.95": ours["coverage_body"] >= 0.95,
+        "ours_coverage_body_seen_at_least_0.95": ours["coverage_body_seen"] >= 0.95,
         "bone_sd_under_5mm": bones["one"]["max"] < 5.0 and bones["two"]["max"] < 5.0,
         "no_lr_swaps": ours["lr_swaps"] == 0 and two["ours"]["lr_swaps"] == 0,
         "no_id_switches_two_workers": two["ours"]["id_switches"] == 0,
@@ -446,6 +454,9 @@ def bench_fusion(
             "latency_ms": LATENCY_NS / 1e6,
             "coverage": "share of observed (person, instant) pairs with all 25 joints < 100 mm",
             "coverage_body": "the same over the 21 body joints (no hand tips, no thumbs)",
+            "coverage_body_seen": "coverage_body over the observed pairs where every body "
+            "joint has a position in some sensor's body of the person (the instants where "
+            "a view holds what is scored)",
             "top_level": f"error model {top_model}, each figure the median over the seeds",
         },
         "seeds": list(run_seeds),
@@ -485,8 +496,8 @@ def bench_fusion(
         "real_two_view": real,
         "wall_s": round(time.perf_counter() - t_start, 1),
     }  # fmt: skip
-    cols = ("mpjpe_mm", "mpjpe_mm_p95", "jitter_mm", "coverage", "coverage_body", "lr_swaps",
-            "id_switches")  # fmt: skip
+    cols = ("mpjpe_mm", "mpjpe_mm_p95", "jitter_mm", "coverage", "coverage_body",
+            "coverage_body_seen", "lr_swaps", "id_switches")  # fmt: skip
     for model, res in by_model.items():
         for title, key in (("one worker", "methods"), ("two workers", "two_workers")):
             table = Table(

@@ -15,6 +15,10 @@ fused persons are matched to true persons by optimal assignment on the mean join
                   anything about an instant no sensor sees; ``observed`` gives their share);
 ``coverage_body`` the same over the 21 body joints (all but the hand tips and thumbs, which
                   no Kinect tracks reliably and no ergonomic method reads);
+``coverage_body_seen`` the same over the observed pairs where every one of the 21 body joints
+                  has a position (Tracked or Inferred) in some sensor's body of the person
+                  then (``seen``): where a joint is in no view, only the motion before and
+                  after or the body's other joints can place it;
 ``lr_swaps``      (true person, instant) pairs where the fused skeleton fits the truth
                   better with left and right exchanged (lateral joints);
 ``id_switches``   changes of the fused id matched to a true person between instants where it
@@ -31,7 +35,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import linear_sum_assignment
 
-from tracking.body import MIRROR, N_JOINTS, Joint, JointSeries
+from tracking.body import MIRROR, N_JOINTS, Joint, JointSeries, TrackingState
 from tracking.conventions import KINECT2_PERIOD_NS
 from tracking.errors import ValidationError
 from tracking.recording import Recording
@@ -62,6 +66,7 @@ class Scores:
     id_switches: int
     observed: float
     coverage_body: float = float("nan")
+    coverage_body_seen: float = float("nan")
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
@@ -110,13 +115,17 @@ def score(
     truth: Mapping[str, FloatArray],
     observed: Mapping[str, npt.NDArray[np.bool_]] | None = None,
     gate_m: float = 0.5,
+    seen: Mapping[str, npt.NDArray[np.bool_]] | None = None,
 ) -> Scores:
     """The measures of the module docstring for ``track`` against ``truth``
     (:func:`truth_at` at the track's instants); ``observed`` (true person -> (T,) bool) marks
-    the instants some sensor tracks each person (default: all)."""
+    the instants some sensor tracks each person (default: all), ``seen`` (the same,
+    :func:`seen_at`) those where every body joint is in some view (default: no
+    ``coverage_body_seen``)."""
     matches = match(track, truth, gate_m)
     errors: list[FloatArray] = []
     covered = covered_body = total = swaps = present = 0
+    covered_seen = total_seen = 0
     for t, m in enumerate(matches):
         for name in truth:
             if not np.isfinite(truth[name][t]).all():
@@ -125,6 +134,8 @@ def score(
             if observed is not None and not observed[name][t]:
                 continue
             total += 1
+            in_view = seen is not None and bool(seen[name][t])
+            total_seen += in_view
             if name not in m:
                 continue
             pred, true = track[t][m[name]], truth[name][t]
@@ -133,6 +144,7 @@ def score(
             within = np.nan_to_num(e, nan=np.inf) < COVERAGE_MM / 1000
             covered += bool(np.all(within))
             covered_body += bool(np.all(within[BODY_JOINTS]))
+            covered_seen += in_view and bool(np.all(within[BODY_JOINTS]))
             direct = np.nanmean(e[_LATERAL])
             mirrored = np.nanmean(np.linalg.norm(pred[MIRROR] - true, axis=-1)[_LATERAL])
             swaps += bool(mirrored < direct)
@@ -147,6 +159,7 @@ def score(
         id_switches=id_switches(matches),
         observed=total / present if present else float("nan"),
         coverage_body=covered_body / total if total else float("nan"),
+        coverage_body_seen=covered_seen / total_seen if total_seen else float("nan"),
     )
 
 
@@ -181,10 +194,38 @@ def observed_at(
     """True person -> ``(T,)`` whether some sensor delivered a body of that person within
     ``within_ns`` of each instant (true clocks and latencies of the ground truth, which must
     be present)."""
+    return {
+        name: np.asarray(v.any(axis=1))
+        for name, v in _joints_delivered(recording, at_ns, within_ns, "observed_at", True).items()
+    }
+
+
+def seen_at(
+    recording: Recording, at_ns: npt.NDArray[np.int64], within_ns: int = KINECT2_PERIOD_NS
+) -> dict[str, npt.NDArray[np.bool_]]:
+    """True person -> ``(T,)`` whether every one of the 21 body joints (:data:`BODY_JOINTS`)
+    had a position (Tracked or Inferred) in some sensor's body of that person within
+    ``within_ns`` of each instant (the ground truth's clocks, latencies and tracking ids)."""
+    return {
+        name: np.asarray(v[:, BODY_JOINTS].all(axis=1))
+        for name, v in _joints_delivered(recording, at_ns, within_ns, "seen_at").items()
+    }
+
+
+def _joints_delivered(
+    recording: Recording,
+    at_ns: npt.NDArray[np.int64],
+    within_ns: int,
+    caller: str,
+    any_body: bool = False,
+) -> dict[str, npt.NDArray[np.bool_]]:
+    """True person -> ``(T, 25)`` whether some sensor's body of the person within
+    ``within_ns`` of each instant had each joint (not NotTracked, finite; ``any_body``: every
+    joint of any body counts)."""
     truth = recording.truth
     if truth is None:
-        raise ValidationError("observed_at: the recording has no ground truth")
-    out = {name: np.zeros(at_ns.shape[0], dtype=bool) for name in truth.persons}
+        raise ValidationError(f"{caller}: the recording has no ground truth")
+    out = {name: np.zeros((at_ns.shape[0], N_JOINTS), dtype=bool) for name in truth.persons}
     for sid, stream in recording.streams.items():
         st = truth.sensors.get(sid)
         if st is None or stream.n_bodies == 0:
@@ -192,14 +233,21 @@ def observed_at(
         clock = ClockModel(st.clock_offset_ns, st.clock_drift_ppm)
         t_body = clock.to_reference(stream.timestamp_ns[stream.body_frame]) - st.latency_ns
         owner = np.array([st.tracking_ids.get(int(t), "") for t in stream.tracking_id])
+        has = (stream.states != int(TrackingState.NotTracked)) & np.isfinite(stream.positions).all(
+            axis=-1
+        )
+        if any_body:
+            has = np.ones_like(has)
         for name in out:
-            ts = np.sort(t_body[owner == name])
-            if ts.size == 0:
+            mine = np.flatnonzero(owner == name)
+            if mine.size == 0:
                 continue
-            i = np.clip(np.searchsorted(ts, at_ns), 1, ts.size - 1) if ts.size > 1 else None
-            if i is None:
-                near = np.abs(ts[0] - at_ns)
-            else:
-                near = np.minimum(np.abs(ts[i] - at_ns), np.abs(ts[i - 1] - at_ns))
-            out[name] |= near <= within_ns
+            order = np.argsort(t_body[mine], kind="stable")
+            ts, joints = t_body[mine][order], has[mine][order]
+            # The bodies nearest before and after each instant (the same one when only one).
+            i = np.clip(np.searchsorted(ts, at_ns), 0, ts.size - 1)
+            h = np.maximum(i - 1, 0)
+            for k in (i, h):
+                near = np.abs(ts[k] - at_ns) <= within_ns
+                out[name] |= near[:, None] & joints[k]
     return out

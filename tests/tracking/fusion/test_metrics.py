@@ -41,3 +41,41 @@ def test_matching_is_optimal_and_gated() -> None:
     assert m == [{"x": 8, "y": 7}]
     assert id_switches([{"x": 1}, {"x": 1}, {"x": 2}, {}, {"x": 2}]) == 1
     assert jitter_mm([{1: a}, {1: a + np.array([0.01, 0, 0])}, {1: a}]) == pytest.approx(20.0)
+
+
+def test_body_coverage_where_seen_leaves_out_instants_a_body_joint_is_in_no_view() -> None:
+    """``seen_at``: every body joint in some sensor's body of the person; a knee that no
+    sensor has (NotTracked everywhere) makes the instant observed but not seen, and
+    ``coverage_body_seen`` counts only the seen instants."""
+    import dataclasses
+
+    from tracking.body import Joint, TrackingState
+    from tracking.fusion.metrics import observed_at, seen_at, truth_at
+    from tracking.fusion.synthetic import scene
+
+    rec = scene(2.0, n_sensors=2, n_persons=1, seed=3)
+    assert rec.truth is not None
+    knee = int(Joint.KneeLeft)
+    streams = {}
+    for sid, st in rec.streams.items():
+        states = st.states.copy()
+        late = st.timestamp_ns[st.body_frame] > st.timestamp_ns[0] + 1_000_000_000
+        states[~late, knee] = int(TrackingState.NotTracked)  # the first second: no knee
+        streams[sid] = dataclasses.replace(st, states=states)
+    rec = dataclasses.replace(rec, streams=streams)
+    at = np.array(next(iter(rec.truth.persons.values())).timestamp_ns[5:-5:3])
+    (name,) = rec.truth.persons
+    observed, seen = observed_at(rec, at)[name], seen_at(rec, at)[name]
+    assert observed.all()
+    assert not seen[:5].any() and seen[-5:].all()
+    truth = truth_at(rec.truth.persons, at)
+    # A track right where the knee is seen and 0.2 m off the knee where it is not.
+    track = []
+    for t in range(at.size):
+        p = truth[name][t].copy()
+        if not seen[t]:
+            p[knee] += 0.2
+        track.append({1: p})
+    sc = score(track, truth, {name: observed}, seen={name: seen})
+    assert sc.coverage_body_seen == 1.0
+    assert sc.coverage_body == pytest.approx(seen.mean())
