@@ -13,8 +13,9 @@ in the *median* horizontal distance over all the instants both have, if that med
 within ``view_gate_m``, the person has no other tracklet of the same sensor at the same time,
 and the person's bone lengths (the median of its tracklets') do not contradict the
 tracklet's (the live tracker's appearance scale and gate,
-:func:`~tracking.fusion.associate.appearance_scale`); the cost is the squared median distance
-over the gate plus the scale's ``z^2`` (1 when unknown). A median over the whole overlap is
+:func:`~tracking.fusion.associate.appearance_scale`; a scale read from ``n`` of the 24 bones,
+a body half hidden, has its spread widened by ``sqrt(24 / n)``); the cost is the squared median
+distance over the gate plus the scale's ``z^2`` (1 when unknown). A median over the whole overlap is
 not fooled by two workers passing within a few cm of each other, which a tick-by-tick gate
 must guard against; where a short tracklet falls into the crossing, the bones decide.
 

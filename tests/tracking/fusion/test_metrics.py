@@ -63,6 +63,7 @@ def test_body_coverage_where_seen_leaves_out_instants_a_body_joint_is_in_no_view
         states[~late, knee] = int(TrackingState.NotTracked)  # the first second: no knee
         streams[sid] = dataclasses.replace(st, states=states)
     rec = dataclasses.replace(rec, streams=streams)
+    assert rec.truth is not None
     at = np.array(next(iter(rec.truth.persons.values())).timestamp_ns[5:-5:3])
     (name,) = rec.truth.persons
     observed, seen = observed_at(rec, at)[name], seen_at(rec, at)[name]
