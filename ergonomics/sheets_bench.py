@@ -47,9 +47,15 @@ Figures per source (definitions; one task window = one sheet):
     The per-frame action level agreement of RULA, REBA and OWAS over the task frames (what
     ``bench ergonomics`` reports), as a secondary row.
 
-``observed_tasks`` repeats the figures on the tasks in which some sensor observes the worker in
-at least :data:`MIN_OBSERVED` of the instants: a task the rig does not see has no sheet an
-expert would sign, whatever the tracking.
+**Observed time only.** Both sheets of a task are computed over the instants in which some
+sensor observes the worker (the truth's record of deliveries, :func:`observed_at`): an
+assessment sheet covers what the rig saw and states the rest as not assessed (the sheet's
+``missing_share``), and a sheet over time no sensor saw is no assessment to compare. What this
+leaves out is reported as its own figures: ``unobserved_share`` (share of the task time no
+sensor observes, over all tasks) and ``unassessable_tasks`` (tasks observed less than
+:data:`MIN_TASK_S`, left out of every figure). ``whole_time`` repeats every figure with the
+truth's sheet over the whole task (what the rig never saw counted against the source), so the
+cost of the sensor placement stays visible.
 
 A source with no skeleton in a task has no sheet there: every figure counts it as
 disagreement (levels differ, shares 100 pp off, no interval matched).
@@ -120,11 +126,9 @@ SOURCES: Final = (
     *(f"fused_error_x{k:g}" for k in ERROR_SCALES),
 )
 ORACLES: Final = SOURCES[2:]
-#: The ``observed_tasks`` figures keep the tasks in which some sensor observes the worker at
-#: least this share of the instants (a sheet the expert would sign; the rest says "not seen").
-MIN_OBSERVED: Final = 0.9
-OBSERVED_SUFFIX: Final = "@observed"
-ALL_KEYS: Final = (*SOURCES, *(f"{src}{OBSERVED_SUFFIX}" for src in SOURCES))
+#: Suffix of the tallies whose truth sheet covers the whole task, observed or not.
+WHOLE_SUFFIX: Final = "@whole_time"
+ALL_KEYS: Final = (*SOURCES, *(f"{src}{WHOLE_SUFFIX}" for src in SOURCES))
 #: Targets (issue of the product owners; docs/ergonomics.md, *Sheet-level figures*).
 TARGETS: Final = {
     "action_level_agreement": 0.95,
@@ -285,6 +289,9 @@ class SheetTally:
     frame_same: dict[str, int] = field(default_factory=dict)
     frame_total: dict[str, int] = field(default_factory=dict)
     tasks: int = 0
+    task_s: float = 0.0
+    unobserved_s: float = 0.0
+    unassessable_tasks: int = 0
 
     def add(self, truth: Sheet, src: Sheet | None) -> None:
         """Compare one task's sheet with the truth's."""
@@ -354,6 +361,8 @@ class SheetTally:
             },
             "tasks": self.tasks,
             "critical_intervals_truth": self.crit_truth,
+            "unobserved_share": ratio(self.unobserved_s, self.task_s),
+            "unassessable_tasks": self.unassessable_tasks,
         }
 
 
@@ -416,34 +425,55 @@ def session_sheets(
     rel = ts / 1e9  # the script's times are on the reference clock, from 0
     for win in task_windows(scenario, seconds):
         person = win.person
-        truth = clean_series(ts, sk.truth[person])
-        fused_pos, fused_states = sk.fused[person]
-        series = {
-            "fused": clean_series(ts, fused_pos, fused_states),
-            "best_single": clean_series(ts, *sk.single[person]),
-            "truth_entered_wrist": truth,
-        }
-        # The truth where the fused skeleton has the joint, missing where it has not.
-        gaps = np.where(np.isfinite(fused_pos), sk.truth[person], np.nan)
-        series["truth_fused_gaps"] = clean_series(ts, gaps, fused_states)
-        for k in ERROR_SCALES:
-            scaled = sk.truth[person] + k * (fused_pos - sk.truth[person])
-            series[f"fused_error_x{k:g}"] = clean_series(ts, scaled, fused_states)
         inside = (rel >= win.start_s) & (rel < win.end_s)
         if inside.sum() < 2:
             continue
         a, b = int(np.flatnonzero(inside)[0]), int(np.flatnonzero(inside)[-1]) + 1
-        ref = sheet_of(truth.slice(a, b), task_station(win.activity, wrist_measured=True))
-        if ref is None:
-            continue
+        fused_pos, fused_states = sk.fused[person]
+        raw = {
+            "fused": (fused_pos, fused_states),
+            "best_single": sk.single[person],
+            "truth_entered_wrist": (sk.truth[person], None),
+            # The truth where the fused skeleton has the joint, missing where it has not.
+            "truth_fused_gaps": (
+                np.where(np.isfinite(fused_pos), sk.truth[person], np.nan),
+                fused_states,
+            ),
+        }
+        for k in ERROR_SCALES:
+            scaled = sk.truth[person] + k * (fused_pos - sk.truth[person])
+            raw[f"fused_error_x{k:g}"] = (scaled, fused_states)
+        seen = sk.observed[person]
+        dt = frame_durations(rel[a:b])
+        task_s, unobserved_s = float(dt.sum()), float(dt[~seen[a:b]].sum())
         entered = task_station(win.activity)
-        seen = float(np.mean(sk.observed[person][a:b]))
-        for src, s in series.items():
-            got = sheet_of(s.slice(a, b), entered)
-            tallies[src].add(ref, got)
-            if seen >= MIN_OBSERVED:
-                tallies[f"{src}{OBSERVED_SUFFIX}"].add(ref, got)
+        measured = task_station(win.activity, wrist_measured=True)
+        for suffix, mask in (("", seen), (WHOLE_SUFFIX, None)):
+            ref = sheet_of(_masked(ts, sk.truth[person], None, mask, a, b), measured)
+            for src, (pos, states) in raw.items():
+                tally = tallies[f"{src}{suffix}"]
+                tally.task_s += task_s
+                tally.unobserved_s += unobserved_s
+                if ref is None or task_s - (unobserved_s if mask is not None else 0.0) < MIN_TASK_S:
+                    tally.unassessable_tasks += 1
+                    continue
+                tally.add(ref, sheet_of(_masked(ts, pos, states, mask, a, b), entered))
     return tallies
+
+
+def _masked(
+    ts: np.ndarray,
+    positions: np.ndarray,
+    states: np.ndarray | None,
+    observed: np.ndarray | None,
+    a: int,
+    b: int,
+) -> JointSeries:
+    """Frames ``a:b`` of a skeleton, every joint missing where ``observed`` is False."""
+    pos = positions[a:b]
+    if observed is not None:
+        pos = np.where(observed[a:b, None, None], pos, np.nan)
+    return clean_series(ts[a:b], pos, None if states is None else states[a:b])
 
 
 def run(
@@ -472,11 +502,10 @@ def run(
         src: _medians(by_model[top_model][src]) for src in ("fused", "best_single")
     }
     out["oracle"] = {src: _medians(by_model[top_model][src]) for src in ORACLES}
-    out["observed_tasks"] = {
-        src: _medians(by_model[top_model][f"{src}{OBSERVED_SUFFIX}"])
+    out["whole_time"] = {
+        src: _medians(by_model[top_model][f"{src}{WHOLE_SUFFIX}"])
         for src in ("fused", "best_single")
     }
-    out["min_observed"] = MIN_OBSERVED
     out["seeds"] = list(seeds)
     out["error_models"] = list(error_models)
     out["by_error_model"] = by_model
@@ -490,7 +519,7 @@ def run(
 def _merge(into: SheetTally, other: SheetTally) -> None:
     for f in dataclasses.fields(SheetTally):
         a, b = getattr(into, f.name), getattr(other, f.name)
-        if isinstance(a, int):
+        if isinstance(a, (int, float)):
             setattr(into, f.name, a + b)
         elif isinstance(a, list):
             a.extend(b)
@@ -571,7 +600,8 @@ def report(result: Mapping[str, Any], console: Any) -> None:
             "oracle": {o: _medians(result["by_error_model"][model][o]) for o in ORACLES},
         }
         table = Table(
-            title=f"sheets vs the truth's sheets, {model}, median over seeds "
+            title=f"sheets vs the truth's sheets over the observed time, {model}, "
+            f"median over seeds "
             f"{', '.join(str(s) for s in result['seeds'])}"
         )
         oracle_cols = ("oracle: truth, entered wrist", *(f"oracle: {o}" for o in ORACLES[1:]))
@@ -580,21 +610,22 @@ def report(result: Mapping[str, Any], console: Any) -> None:
         for row in levels_table_rows(figures):
             table.add_row(*row)
         console.print(table)
-        seen = {
-            k: _medians(result["by_error_model"][model][f"{k}{OBSERVED_SUFFIX}"])
+        fig = figures["fused"]
+        whole = {
+            k: _medians(result["by_error_model"][model][f"{k}{WHOLE_SUFFIX}"])
             for k in ("fused", "best_single")
         }
         console.print(
-            f"{model}, tasks some sensor observes >= {MIN_OBSERVED:.0%} of the time "
-            f"({seen['fused']['tasks']:g} per seed): action level agreement fused "
-            f"{seen['fused']['action_level_agreement']:.3f}, best single "
-            f"{seen['best_single']['action_level_agreement']:.3f}; time share MAE RULA "
-            f"{seen['fused']['time_share_mae_pp']['rula']:.1f} pp / "
-            f"{seen['best_single']['time_share_mae_pp']['rula']:.1f} pp; critical recall "
-            f"{seen['fused']['critical_recall']:.3f} / "
-            f"{seen['best_single']['critical_recall']:.3f}, "
-            f"precision {seen['fused']['critical_precision']:.3f} / "
-            f"{seen['best_single']['critical_precision']:.3f}"
+            f"{model}: sheets over the observed time; {fig['tasks']:g} tasks per seed, "
+            f"{fig['unobserved_share']:.1%} of the task time observed by no sensor, "
+            f"{fig['unassessable_tasks']:g} tasks observed < {MIN_TASK_S:g} s left out. "
+            f"Over the whole task time: action level agreement fused "
+            f"{whole['fused']['action_level_agreement']:.3f}, best single "
+            f"{whole['best_single']['action_level_agreement']:.3f}; time share MAE RULA "
+            f"{whole['fused']['time_share_mae_pp']['rula']:.1f} pp / "
+            f"{whole['best_single']['time_share_mae_pp']['rula']:.1f} pp; critical recall "
+            f"{whole['fused']['critical_recall']:.3f} / "
+            f"{whole['best_single']['critical_recall']:.3f}"
         )
     static = result.get("static")
     if static:
