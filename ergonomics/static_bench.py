@@ -7,7 +7,11 @@ kappa. This benchmark repeats that protocol on the simulator:
 * postures (:func:`static_postures`): the simulator's reference work postures (reach up, bent
   screwing, low lift, carry, kneel, squat) and a spread across every band edge that RULA and
   REBA draw on a measured angle (upper arm 20/45/90°, elbow 60/100°, neck 0/10/20°, trunk
-  5/20/60°, knee 30/60°), each :data:`EDGE_OFFSET_DEG` below and above the edge;
+  5/20/60°, knee 30/60°), each :data:`EDGE_OFFSET_DEG` below and above the edge (halfway to
+  the neighbouring edge where that is nearer; a posture halfway between two edges once) **in the
+  angle the pipeline measures on the truth skeleton** (:func:`measured_angle`; the simulator's
+  articulation angles bend several joints, so the measured neck, trunk and knee angles differ
+  from them by up to 15°, and a posture placed by its articulation angle can sit on the edge);
 * each posture is held :data:`HOLD_S` s (the simulator's ``hold`` activity: reached from
   standing in 1 s, held without motion, left in 1 s) by one worker on the demo rig (six Kinects,
   car body), standing clear of the car and facing one sensor (:data:`FACING_SENSOR`);
@@ -18,6 +22,9 @@ kappa. This benchmark repeats that protocol on the simulator:
   postures of each seed, spread over seeds (:func:`tracking.evaluation.spread`).
 
 The wrist is held neutral and entered neutral, as K2RULA's protocol cannot see it either.
+Muscle use (RULA) and activity (REBA) are entered as none (:data:`STATION`): a posture held 5 s
+is neither static for over a minute nor repeated, and deriving them would count the changes
+from one held posture to the next (about 8 a minute in this script) as repetitions.
 """
 
 from __future__ import annotations
@@ -44,6 +51,14 @@ FACING_SENSOR: Final = "kinect-1"
 SCENARIO: Final = "usecases"
 STUDY_AGREEMENT: Final = 0.97
 
+
+def _station() -> Any:
+    from ergonomics.inputs import StationInput, TaskInput
+
+    task = TaskInput(muscle_use=False, entered_fields=frozenset({"muscle_use"}))
+    return StationInput(name="static postures", defaults=task)
+
+
 _STAND = {"shoulder_abduction_l": 4.0, "shoulder_abduction_r": 4.0}
 _STAND.update({"elbow_flexion_l": 8.0, "elbow_flexion_r": 8.0})
 
@@ -58,6 +73,49 @@ def _delta(pose: Mapping[str, float]) -> dict[str, float]:
     return {k: float(pose.get(k, 0.0)) - _STAND.get(k, 0.0) for k in sorted(keys)}
 
 
+#: The measured angle that places each edge posture (:class:`~ergonomics.angles.body.BodyAngles`).
+PART_ANGLE: Final = {
+    "upper arm": "upper_arm_flexion_deg",
+    "elbow": "elbow_flexion_deg",
+    "neck": "neck_flexion_deg",
+    "trunk": "trunk_flexion_deg",
+    "knee": "knee_flexion_deg",
+}
+
+
+def measured_angle(pose: Mapping[str, float], part: str) -> float:
+    """The angle of ``part`` (:data:`PART_ANGLE`, degrees; the left side for sided ones) that
+    :func:`~ergonomics.angles.body.compute_angles` measures on the simulator's skeleton held in
+    ``pose`` (articulation angles, degrees), as the truth skeleton has it."""
+    from ergonomics.angles.body import compute_angles
+    from tracking.body import JointSeries
+    from tracking.sim.anthropometry import Anthropometry
+    from tracking.sim.motions import pose_angles
+    from tracking.sim.skeleton import assemble, local_rotations, pose_bones
+
+    body = Anthropometry()
+    bones = pose_bones(body.bone_vectors, local_rotations(pose_angles(pose)))
+    rel = assemble(np.zeros(3), bones)
+    rel = rel - np.array([0.0, rel[:, 1].min() - 0.05, 0.0])  # on the floor
+    series = JointSeries.from_positions(np.array([0, 33_333_333]), np.stack([rel, rel]))
+    value = np.asarray(getattr(compute_angles(series), PART_ANGLE[part]), dtype=np.float64)
+    return float(value.reshape(2, -1)[0, 0])
+
+
+def _place(part: str, target: float, make: Any) -> dict[str, float]:
+    """The pose ``make(articulation)`` whose measured ``part`` angle is ``target`` (secant on
+    the articulation angle, which the measured angle follows monotonically)."""
+    x0, x1 = target, target + 5.0
+    f0, f1 = measured_angle(make(x0), part) - target, measured_angle(make(x1), part) - target
+    for _ in range(20):
+        if abs(f1) < 0.05 or f1 == f0:
+            break
+        x0, x1 = x1, x1 - f1 * (x1 - x0) / (f1 - f0)
+        f0, f1 = f1, measured_angle(make(x1), part) - target
+    pose: dict[str, float] = make(x1)
+    return pose
+
+
 def static_postures(offset_deg: float = EDGE_OFFSET_DEG) -> dict[str, dict[str, float]]:
     """Name → held pose (articulation angles relative to standing, degrees)."""
     from tracking.sim import motions
@@ -66,41 +124,46 @@ def static_postures(offset_deg: float = EDGE_OFFSET_DEG) -> dict[str, dict[str, 
     for name in ("REACH_UP", "BENT_SCREWING", "LIFT_LOW", "CARRY", "KNEEL", "SQUAT"):
         out[f"reference {name.lower()}"] = _delta(getattr(motions, name))
     base = {**_STAND, "trunk_flexion": 0.0}
-    edges: list[tuple[str, dict[str, float], float]] = [
-        ("upper arm", {}, 20.0),
-        ("upper arm", {}, 45.0),
-        ("upper arm", {}, 90.0),
-        ("elbow", {}, 60.0),
-        ("elbow", {}, 100.0),
-        ("neck", {}, 0.0),
-        ("neck", {}, 10.0),
-        ("neck", {}, 20.0),
-        ("trunk", {}, 5.0),
-        ("trunk", {}, 20.0),
-        ("trunk", {}, 60.0),
-        ("knee", {}, 30.0),
-        ("knee", {}, 60.0),
-    ]
-    for part, extra, edge in edges:
-        for sign, side in ((-1.0, "below"), (1.0, "above")):
-            angle = edge + sign * offset_deg
-            pose = dict(base, **extra)
-            if part == "upper arm":
-                pose.update(_both("shoulder_flexion", angle))
-                pose.update(_both("elbow_flexion", 80.0))
-            elif part == "elbow":
-                pose.update(_both("shoulder_flexion", 30.0))
-                pose.update(_both("elbow_flexion", angle))
-            elif part == "neck":
-                pose["neck_flexion"] = angle
-            elif part == "trunk":
-                pose["trunk_flexion"] = angle
-                pose.update(_both("elbow_flexion", 80.0))
-            else:  # knee: a half squat, the thigh swung forward by half the knee angle
-                pose.update(_both("knee_flexion", angle))
-                pose.update(_both("hip_flexion", angle / 2.0))
-                pose.update(_both("ankle_flexion", angle / 2.0))
-            out[f"{part} {edge:g}° {side} ({angle:g}°)"] = _delta(pose)
+    #: part → the band edges RULA and REBA draw on its measured angle (degrees).
+    edges: dict[str, tuple[float, ...]] = {
+        "upper arm": (20.0, 45.0, 90.0),
+        "elbow": (60.0, 100.0),
+        "neck": (0.0, 10.0, 20.0),
+        "trunk": (5.0, 20.0, 60.0),
+        "knee": (30.0, 60.0),
+    }
+    placed: set[tuple[str, float]] = set()
+    for part, part_edges in edges.items():
+        for i, edge in enumerate(part_edges):
+            for sign, side in ((-1.0, "below"), (1.0, "above")):
+                # Never closer to the neighbouring edge than to this one: halfway at most.
+                j = i + int(sign)
+                room = abs(part_edges[j] - edge) / 2.0 if 0 <= j < len(part_edges) else offset_deg
+                target = edge + sign * min(offset_deg, room)
+                if (part, target) in placed:
+                    continue  # the posture halfway between two edges, placed once
+                placed.add((part, target))
+
+                def make(angle: float, part: str = part) -> Any:
+                    pose = dict(base)
+                    if part == "upper arm":
+                        pose.update(_both("shoulder_flexion", angle))
+                        pose.update(_both("elbow_flexion", 80.0))
+                    elif part == "elbow":
+                        pose.update(_both("shoulder_flexion", 30.0))
+                        pose.update(_both("elbow_flexion", angle))
+                    elif part == "neck":
+                        pose["neck_flexion"] = angle
+                    elif part == "trunk":
+                        pose["trunk_flexion"] = angle
+                        pose.update(_both("elbow_flexion", 80.0))
+                    else:  # knee: a half squat, the thigh swung forward by half the knee angle
+                        pose.update(_both("knee_flexion", angle))
+                        pose.update(_both("hip_flexion", angle / 2.0))
+                        pose.update(_both("ankle_flexion", angle / 2.0))
+                    return pose
+
+                out[f"{part} {edge:g}° {side} ({target:g}°)"] = _delta(_place(part, target, make))
     return out
 
 
@@ -167,7 +230,9 @@ def run_seed(seed: int, error_model: str, offset_deg: float = EDGE_OFFSET_DEG) -
         "one_camera": clean_series(ts, *sk.single[person]),
     }
     out: dict[str, Any] = {
-        src: _held_scores(source_scores(s, methods=("rula", "reba")), t_s, len(postures), dur)
+        src: _held_scores(
+            source_scores(s, _station(), methods=("rula", "reba")), t_s, len(postures), dur
+        )
         for src, s in series.items()
     }
     out["postures"] = list(postures)

@@ -5,8 +5,8 @@
 parameters are the angles :func:`ergonomics.angles.compute_angles` measures, constructed so that
 each one is recovered exactly when it is varied alone (trunk flexion and lateral bending, neck
 flexion and lateral bending and twist, upper-arm flexion or abduction, shoulder raise, elbow
-flexion, wrist bend, knee flexion); twist combined with flexion is recovered only approximately,
-as in a real body.
+flexion, wrist bend, knee flexion); the trunk twist, about the trunk line, is recovered exactly
+at any flexion and lateral bending too.
 
 Parameters broadcast over frames. A per-side parameter is a scalar (both sides), a ``(2,)``
 pair ``(left, right)`` or a ``(T, 2)`` array. The person faces −z at ``yaw = 0``.

@@ -10,8 +10,12 @@ Definitions
   forward, negative in extension.
 * **Lateral bending**: angle of the trunk line out of the pelvis sagittal plane, positive towards
   the right. Measured as ``asin`` so it stays defined when the trunk is bent far forward.
-* **Twist** (axial rotation): angle from the hip line to the shoulder line, both projected on the
-  horizontal plane, positive when the upper body turns to the left (right shoulder forward).
+* **Twist** (axial rotation): angle from the hip line to the shoulder line about the trunk line,
+  both projected on the plane normal to the trunk line, positive when the upper body turns to
+  the left (right shoulder forward). Upright this is the horizontal-plane angle; bent forward
+  the horizontal projection would mix lateral bending into the twist (at 60° flexion a 6°
+  side bend reads as a 10° twist and flips RULA's and REBA's "twisted" flag), the trunk-normal
+  plane does not.
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ def trunk_angles(
     inclination = np.degrees(np.arccos(np.clip(dot(unit(trunk), u), -1.0, 1.0)))
     lateral = asin_deg(dot(unit(trunk), r))
     shoulders = positions[:, Joint.ShoulderRight] - positions[:, Joint.ShoulderLeft]
-    s_h = unit(reject(shoulders, u))
-    twist = atan2_deg(dot(u, cross(r, s_h)), dot(r, s_h))
+    axis = unit(trunk)
+    s_t = unit(reject(shoulders, axis))
+    r_t = unit(reject(r, axis))
+    twist = atan2_deg(dot(axis, cross(r_t, s_t)), dot(r_t, s_t))
     return flexion, np.asarray(inclination), lateral, twist

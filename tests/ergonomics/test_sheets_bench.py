@@ -106,8 +106,19 @@ def test_static_postures_straddle_every_band_edge() -> None:
     postures = st.static_postures()
     assert sum(name.startswith("reference") for name in postures) == 6
     edges = [n for n in postures if not n.startswith("reference")]
-    assert len(edges) == 26
+    assert len(edges) == 23
     assert any("above (98°)" in n for n in edges) and any("below (82°)" in n for n in edges)
+
+
+@pytest.mark.parametrize("name", [n for n in st.static_postures() if not n.startswith("reference")])
+def test_each_edge_posture_measures_what_its_name_says(name: str) -> None:
+    # "trunk 60° below (52°)": the pipeline measures 52° trunk flexion on the truth skeleton,
+    # never nearer to another band edge of the part than to the one it straddles.
+    pose = st.static_postures()[name]
+    part = name.split(" ")[0] if not name.startswith("upper arm") else "upper arm"
+    target = float(name.rsplit("(", 1)[1].rstrip("°)"))
+    held = {k: v + st._STAND.get(k, 0.0) for k, v in pose.items()}
+    assert st.measured_angle(held, part) == pytest.approx(target, abs=0.1)
 
 
 def test_held_scenario_holds_each_posture_still() -> None:

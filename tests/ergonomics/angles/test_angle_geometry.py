@@ -48,6 +48,27 @@ def test_known_lateral_bend_is_recovered_at_any_flexion(lateral: float, flexion:
 
 
 @FAST
+@given(
+    twist=st.floats(min_value=-60, max_value=60),
+    flexion=st.floats(min_value=0, max_value=80),
+    lateral=st.floats(min_value=-20, max_value=20),
+)
+def test_twist_is_measured_about_the_trunk_line_at_any_flexion(
+    twist: float, flexion: float, lateral: float
+) -> None:
+    a = compute_angles(
+        synthetic_series(1, trunk_twist=twist, trunk_flexion=flexion, trunk_lateral=lateral)
+    )
+    assert a.trunk_twist_deg[0] == pytest.approx(twist, abs=1e-6)
+
+
+def test_side_bend_bent_forward_is_no_twist() -> None:
+    # Bent 60° forward with a 6° side bend: the shoulder line's horizontal projection turns by
+    # about 10°, but the trunk has not turned about its own axis.
+    a = compute_angles(synthetic_series(1, trunk_flexion=60.0, trunk_lateral=6.0))
+    assert abs(a.trunk_twist_deg[0]) < 1e-6
+
+
 @given(twist=st.floats(min_value=-60, max_value=60))
 def test_known_twist_is_recovered_upright(twist: float) -> None:
     a = compute_angles(synthetic_series(1, trunk_twist=twist))
