@@ -48,7 +48,9 @@ Figures per source (definitions; one task window = one sheet):
     ``bench ergonomics`` reports), as a secondary row.
 
 **Observed time only.** Both sheets of a task are computed over the instants in which some
-sensor observes the worker (the truth's record of deliveries, :func:`observed_at`): an
+sensor observes the worker (the truth's record of deliveries, :func:`observed_at`, with the
+trunk: a body delivered without its core joints, :data:`ergonomics.angles.body.CORE_JOINTS`,
+has no posture to assess): an
 assessment sheet covers what the rig saw and states the rest as not assessed (the sheet's
 ``missing_share``), and a sheet over time no sensor saw is no assessment to compare. What this
 leaves out is reported as its own figures: ``unobserved_share`` (share of the task time no
@@ -84,6 +86,7 @@ import numpy as np
 from ergonomics._arrays import FloatArray, frame_durations
 from ergonomics.agreement import clean_series
 from ergonomics.analysis import Analysis, analyze_series
+from ergonomics.angles.body import CORE_JOINTS
 from ergonomics.inputs import StationInput, TaskInput, load_station
 from tracking.body import N_JOINTS, JointSeries
 from tracking.errors import ValidationError
@@ -388,6 +391,15 @@ def skeletons(scenario: Any, seconds: float, seed: int, *, single_sensor: str | 
     truth = truth_at(rec.truth.persons, ts)
     observed = observed_at(rec, ts)
     views = bench._camera_views(rec, ts)
+    # Observed means a sensor delivered the worker's trunk: a body without its core joints
+    # (a few limbs at the edge of a view) has no posture to assess.
+    core = list(CORE_JOINTS)
+    for person in observed:
+        trunk_seen = np.zeros(ts.size, dtype=bool)
+        for per in views.values():
+            if person in per:
+                trunk_seen |= np.isfinite(per[person][0][:, core]).all(axis=(1, 2))
+        observed[person] = observed[person] & trunk_seen
     single = {}
     for person in truth:
         ranked = []
