@@ -12,6 +12,9 @@ kappa. This benchmark repeats that protocol on the simulator:
   angle the pipeline measures on the truth skeleton** (:func:`measured_angle`; the simulator's
   articulation angles bend several joints, so the measured neck, trunk and knee angles differ
   from them by up to 15°, and a posture placed by its articulation angle can sit on the edge);
+  the head of every edge posture but the neck's own is placed at :data:`NECK_HELD_DEG` measured,
+  mid-band, and the trunk postures' upper arms at 10° to the trunk, so that only the part the
+  posture is about straddles an edge;
 * each posture is held :data:`HOLD_S` s (the simulator's ``hold`` activity: reached from
   standing in 1 s, held without motion, left in 1 s) by one worker on the demo rig (six Kinects,
   car body), standing clear of the car and facing one sensor (:data:`FACING_SENSOR`);
@@ -45,6 +48,8 @@ ENTER_S: Final = 1.0
 #: Skip this much of the held time at each end (the 1 s running median reaches 0.5 s).
 MARGIN_S: Final = 0.75
 EDGE_OFFSET_DEG: Final = 8.0
+#: The measured neck flexion of every edge posture but the neck's own (mid RULA's 0-10° band).
+NECK_HELD_DEG: Final = 5.0
 #: Where the worker stands (x, z), clear of the car body, and the sensor faced (about 2.1 m).
 STAND_XZ: Final = (0.2, -1.3)
 FACING_SENSOR: Final = "kinect-1"
@@ -163,7 +168,28 @@ def static_postures(offset_deg: float = EDGE_OFFSET_DEG) -> dict[str, dict[str, 
                         pose.update(_both("ankle_flexion", angle / 2.0))
                     return pose
 
-                out[f"{part} {edge:g}° {side} ({target:g}°)"] = _delta(_place(part, target, make))
+                pose = _place(part, target, make)
+                if part == "trunk":
+                    # Bent forward, hanging arms measure up to 19° extension to the trunk, on
+                    # RULA's 20° edge: hold them 10° forward of the trunk line instead (mid
+                    # band; the measured flexion is signed by the arm's direction and so
+                    # passes 0° only through the abduction, not smoothly).
+                    bent = pose
+
+                    def arms(angle: float, bent: dict[str, float] = bent) -> Any:
+                        return {**bent, **_both("shoulder_flexion", angle)}
+
+                    pose = _place("upper arm", 10.0, arms)
+                if part != "neck":
+                    # The head mid-band too (RULA 0-10°, inside REBA's 0-20°): bent forward, a
+                    # neutral head measures about 21° to the trunk, on REBA's neck edge.
+                    trunk_pose = pose
+
+                    def head(angle: float, trunk_pose: dict[str, float] = trunk_pose) -> Any:
+                        return {**trunk_pose, "neck_flexion": angle}
+
+                    pose = _place("neck", NECK_HELD_DEG, head)
+                out[f"{part} {edge:g}° {side} ({target:g}°)"] = _delta(pose)
     return out
 
 

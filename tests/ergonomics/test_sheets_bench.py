@@ -119,6 +119,18 @@ def test_each_edge_posture_measures_what_its_name_says(name: str) -> None:
     target = float(name.rsplit("(", 1)[1].rstrip("°)"))
     held = {k: v + st._STAND.get(k, 0.0) for k, v in pose.items()}
     assert st.measured_angle(held, part) == pytest.approx(target, abs=0.1)
+    # Every other part mid-band: at least 4° from each RULA/REBA edge of its measured angle.
+    edges = {
+        "upper arm": (-20.0, 20.0, 45.0, 90.0),
+        "elbow": (60.0, 100.0),
+        "neck": (0.0, 10.0, 20.0),
+        "trunk": (-5.0, 5.0, 20.0, 60.0),
+        "knee": (30.0, 60.0),
+    }
+    for other, lines in edges.items():
+        if other != part:
+            value = st.measured_angle(held, other)
+            assert min(abs(value - e) for e in lines) >= 4.0, (other, value)
 
 
 def test_held_scenario_holds_each_posture_still() -> None:
