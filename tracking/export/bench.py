@@ -120,7 +120,8 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
         f"ergotrack simulate {SCENARIO} --seconds {SECONDS:g} --seed {SEED}, register, fuse"
     )  # fmt: skip
     table = Table(title=f"BVH round trip (PyPI bvh reader), person {result['person']}: "
-                        f"{result['frames']} frames, {result['held_frames']} held")  # fmt: skip
+                        f"{result['frames']} frames, {result['held_frames']} held, "
+                        f"{result['joints_in_file']} joints in the file")  # fmt: skip
     table.add_column("joints")
     table.add_column("n", justify="right")
     table.add_column("median mm", justify="right")
@@ -129,6 +130,14 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
     rows = [
         ("Tracked", result["tracked"]),
         ("Inferred", result["inferred"]),
+        (
+            "baseline: 25 Kinect joints, least-squares turn, Tracked",
+            result["baseline_kinect_joints_tracked"],
+        ),
+        (
+            "baseline: 25 Kinect joints, least-squares turn, Inferred",
+            result["baseline_kinect_joints_inferred"],
+        ),
         (
             "baseline: bones along the fused directions, Tracked",
             result["baseline_fused_directions_tracked"],
@@ -140,6 +149,17 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
         table.add_row(label, str(st["n"]), f"{st['median_mm']:.3g}", f"{st['p95_mm']:.3g}",
                       f"{st['max_mm']:.3g}")  # fmt: skip
     console.print(table)
+    joints = Table(title="BVH round trip per joint, Tracked: the file and the 25-joint baseline")
+    joints.add_column("joint")
+    joints.add_column("n", justify="right")
+    for col in ("median mm", "p95 mm", "max mm", "25 joints: median", "p95", "max"):
+        joints.add_column(col, justify="right")
+    per, kin = result["per_joint_tracked"], result["per_joint_tracked_kinect_joints"]
+    for name in sorted(per, key=lambda k: -kin[k]["p95_mm"]):
+        a, b = per[name], kin[name]
+        joints.add_row(name, str(a["n"]), *(f"{st[k]:.3g}" for st in (a, b)
+                       for k in ("median_mm", "p95_mm", "max_mm")))  # fmt: skip
+    console.print(joints)
     console.print(
         f"timeline {result['timeline_s']:.3f} s for a {result['session_s']:.3f} s session "
         f"(frame time {result['frame_time_s'] * 1000:.3f} ms)",

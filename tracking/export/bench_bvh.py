@@ -1,14 +1,20 @@
 """BVH round trip: how far the written file's forward kinematics sit from the fused skeleton.
 
 The fused recording comes from the documented pipeline (:mod:`tracking.export.pipeline`:
-simulate, register, fuse). Its BVH is read back with the PyPI ``bvh`` parser (an independent
-reader, a dev dependency) and every joint is rebuilt by forward kinematics here
+simulate, register, fuse). Its BVH (centimetres, the default) is read back with the PyPI
+``bvh`` parser (an independent reader, a dev dependency) and every joint is rebuilt by forward
+kinematics here
 (``p_child = p_parent + R_parent @ offset``, ``R = R_parent @ Rz Rx Ry`` in channel order).
 The errors are taken on the frames where the person is present, on the joints the fusion
 reports Tracked (and, apart, Inferred).
 
-Baseline in the same run: the same file with every bone along the fused bone's direction
-(what the exporter did before it aimed each bone from its rebuilt parent at the fused joint).
+The file is written in the default hierarchy (the Kinect joints plus a zero-offset branch joint
+per side branch, :data:`~tracking.export.bvh.BRANCH_JOINTS`). Baselines in the same run, both
+with the 25 Kinect joints only: each joint turned by the least-squares rotation over its
+children (one rotation cannot place all children of SpineBase, SpineShoulder and the hands
+when their geometry differs from the rest pose), and every bone along the fused bone's
+direction (what the exporter did before it aimed each bone from its rebuilt parent at the
+fused joint). Per joint, the errors of the file and of the first baseline.
 A second oracle, a rigid worker with the same motion (the file's own forward kinematics fed
 back as the fused skeleton), shows what only the exporter's rotations, offsets and rounding
 put off: the fused skeleton's bones change length from frame to frame, which a file with one
@@ -27,6 +33,7 @@ from scipy.spatial.transform import Rotation
 from tracking.body import JOINT_NAMES, N_JOINTS, Body, SensorFrame, TrackingState
 from tracking.export.bvh import (
     BvhMotion,
+    Hierarchy,
     bvh_motion,
     format_bvh,
     metadata_bone_lengths,
@@ -110,7 +117,7 @@ def _rigid_copy(rec: Recording, pid: int, positions: FloatArray) -> Recording:
 
 
 def _errors(
-    rec: Recording, pid: int, workdir: Path, *, aim: bool
+    rec: Recording, pid: int, workdir: Path, *, aim: bool, hierarchy: Hierarchy
 ) -> tuple[BvhMotion, FloatArray, FloatArray, FloatArray, npt.NDArray[np.uint8]]:
     """Write, read back, rebuild: the motion, the errors ``(F, 25)`` (m) on the person's
     frames, their fused positions and states, and the rebuilt positions."""
@@ -120,11 +127,12 @@ def _errors(
         session_ns=fused_stream(rec).timestamp_ns,
         bone_lengths=metadata_bone_lengths(rec.meta, pid),
         aim=aim,
+        hierarchy=hierarchy,
     )
-    out = workdir / ("round_trip.bvh" if aim else "round_trip_baseline.bvh")
-    out.write_text(format_bvh(motion, unit="m"), encoding="ascii")
+    out = workdir / f"round_trip_{hierarchy}{'' if aim else '_fused_directions'}.bvh"
+    out.write_text(format_bvh(motion), encoding="ascii")  # centimetres, the default
     names, fk = bvh_forward_kinematics(out.read_text(encoding="ascii"))
-    fk = fk[:, [names.index(n) for n in JOINT_NAMES]]
+    fk = fk[:, [names.index(n) for n in JOINT_NAMES]] / 100.0
     assert motion.present is not None
     grid = np.flatnonzero(motion.present)
     if grid.size != series.timestamp_ns.shape[0]:
@@ -136,33 +144,46 @@ def _errors(
     return motion, np.linalg.norm(got - pos, axis=-1), pos, got, states
 
 
-def bvh_round_trip(
-    fused: Path | Recording, workdir: Path, *, person: int | None = None, rigid_oracle: bool = True
-) -> dict[str, Any]:
-    """Write ``person`` of ``fused`` as BVH (metres), read it back, compare; see the module.
-
-    ``rigid_oracle``: also run the round trip on a rigid worker with the same motion (the
-    file's own forward kinematics as the fused skeleton), which only the exporter's own
-    rotations, offsets and rounding can put off."""
-    rec = fused if isinstance(fused, Recording) else read_recording(fused)
-    pid, _ = person_series(rec, person)
-    motion, err, pos, got, states = _errors(rec, pid, workdir, aim=True)
-    _, base_err, _, _, _ = _errors(rec, pid, workdir, aim=False)
-    tracked = (states == TrackingState.Tracked) & np.isfinite(err)
-    inferred = (states == TrackingState.Inferred) & np.isfinite(err)
-    per_joint = {
+def _per_joint(err: FloatArray, tracked: npt.NDArray[np.bool_]) -> dict[str, dict[str, float]]:
+    return {
         JOINT_NAMES[j]: _stats(err[tracked[:, j], j])
         for j in range(N_JOINTS)
         if tracked[:, j].any()
     }
+
+
+def bvh_round_trip(
+    fused: Path | Recording,
+    workdir: Path,
+    *,
+    person: int | None = None,
+    rigid_oracle: bool = True,
+    hierarchy: Hierarchy = "branches",
+) -> dict[str, Any]:
+    """Write ``person`` of ``fused`` as BVH (centimetres) in ``hierarchy``, read it back, compare;
+    see the module.
+
+    ``rigid_oracle``: also run the round trip on a rigid worker with the same motion (the
+    file's own forward kinematics as the fused skeleton), which only the exporter's own
+    rotations, offsets and rounding can put off. The baselines are measured with the 25
+    Kinect joints only."""
+    rec = fused if isinstance(fused, Recording) else read_recording(fused)
+    pid, _ = person_series(rec, person)
+    motion, err, pos, got, states = _errors(rec, pid, workdir, aim=True, hierarchy=hierarchy)
+    _, kinect_err, _, _, _ = _errors(rec, pid, workdir, aim=True, hierarchy="kinect")
+    _, base_err, _, _, _ = _errors(rec, pid, workdir, aim=False, hierarchy="kinect")
+    tracked = (states == TrackingState.Tracked) & np.isfinite(err)
+    inferred = (states == TrackingState.Inferred) & np.isfinite(err)
     frame_times = motion.frame_time_s
     rigid: dict[str, Any] | None = None
     if rigid_oracle:
         copy = _rigid_copy(rec, pid, np.where(np.isfinite(pos[..., :1]), got, np.nan))
-        inner = bvh_round_trip(copy, workdir, person=pid, rigid_oracle=False)
+        inner = bvh_round_trip(copy, workdir, person=pid, rigid_oracle=False, hierarchy=hierarchy)
         rigid = {"tracked": inner["tracked"], "inferred": inner["inferred"]}
     return {
         "person": pid,
+        "hierarchy": hierarchy,
+        "joints_in_file": len(motion.names),
         "frames": int(motion.root_positions.shape[0]),
         "present_frames": int(pos.shape[0]),
         "held_frames": motion.held_frames,
@@ -174,7 +195,10 @@ def bvh_round_trip(
         + frame_times,
         "tracked": _stats(err[tracked]),
         "inferred": _stats(err[inferred]),
+        "baseline_kinect_joints_tracked": _stats(kinect_err[tracked]),
+        "baseline_kinect_joints_inferred": _stats(kinect_err[inferred]),
         "baseline_fused_directions_tracked": _stats(base_err[tracked]),
-        "per_joint_tracked": per_joint,
+        "per_joint_tracked": _per_joint(err, tracked),
+        "per_joint_tracked_kinect_joints": _per_joint(kinect_err, tracked),
         "rigid_oracle": rigid,
     }

@@ -1,27 +1,39 @@
 """BVH export of one person of a fused recording (Blender, MotionBuilder).
 
-Hierarchy: the 25 Kinect v2 joints under ``SpineBase`` (the root), each joint a ``JOINT`` with
-``Zrotation Xrotation Yrotation`` channels (the root adds ``X/Y/Zposition``), each leaf with an
-``End Site``. The skeleton is the worker's: bone lengths from the recording's metadata where a
-fusion stored them (:func:`metadata_bone_lengths`), else each bone's median length over the
-frames where both its joints are Tracked. The rest pose is a T-pose (arms out along the
-worker's left/right, legs down, feet forward, facing +z); side branches (hips, shoulders,
-thumbs) sit where they are, by the median, in their parent's frame.
+Hierarchy: the 25 Kinect v2 joints under ``SpineBase`` (the root), each joint a ``JOINT``
+with ``Zrotation Xrotation Yrotation`` channels (the root adds ``X/Y/Zposition``), each leaf
+with an ``End Site``. By default (``"branches"``) each side branch, a child other than its
+parent's :data:`~tracking.export.frames.PRIMARY_CHILD` (the hips off SpineBase, the shoulders
+off SpineShoulder, the thumbs off the hands), hangs under its own zero-offset joint at the
+parent (:data:`BRANCH_JOINTS`: ``PelvisLeft``, ``ClavicleLeft``, ``ThumbBaseLeft``, ...), the
+way the CMU motion-capture files carry ``LHipJoint`` and ``LeftCollar``. One rotation per
+joint cannot place all children of a joint whose children move against each other (a shrug,
+a hip tilt, a thumb); with a joint per branch every bone is aimed on its own, so every joint
+lands where the fusion put it, up to the change of its own bone's length. ``"kinect"``
+writes the 25 joints only (one least-squares rotation per joint, side joints approximate).
+
+The skeleton is the worker's: bone lengths from the recording's metadata where a fusion
+stored them (:func:`metadata_bone_lengths`), else each bone's median length over the frames
+where both its joints are Tracked. The rest pose is a T-pose (arms out along the worker's
+left/right, legs down, feet forward, facing +z); side branches (hips, shoulders, thumbs) sit
+where they are, by the median, in their parent's frame, at their bone's length.
 
 Rotations start from the stable joint frames of :mod:`tracking.export.frames` (joint ``j``'s
 global rotation ``F_j(t) @ F_j(rest).T``); each joint is then turned so that its children,
 placed by forward kinematics from its rebuilt position, land as near their fused positions
-as one rotation allows (:func:`_aimed`), so errors do not add up along a chain. Channel values
-are the Euler angles ``R = Rz Rx Ry`` (intrinsic, the order the channels are listed) of each
-joint's rotation relative to its parent, unwrapped so that no channel jumps by 360 degrees.
-The world frame is ergotrack's (+y up), so importers that expect Y-up files (Blender's
-default) need no axis option; lengths are centimetres by default (Blender: import with scale
-0.01) or metres.
+as one rotation allows (:func:`_aimed`), so errors do not add up along a chain; a branch joint
+turns by the shortest arc, in its parent's frame, from the rest offset onto the side joint.
+Channel values are the Euler angles ``R = Rz Rx Ry`` (intrinsic, the order the channels are
+listed) of each joint's rotation relative to its parent, unwrapped so that no channel jumps
+by 360 degrees. The world frame is ergotrack's (+y up), so importers that expect Y-up files
+(Blender's default) need no axis option; lengths are centimetres by default (Blender: import
+with scale 0.01) or metres.
 
 The motion covers every frame of the session (the fused recording) at one constant ``Frame
 Time``; BVH has no way to mark a frame missing, so frames without the person hold their last
 pose (the first before they appear), and :attr:`BvhMotion.present` says which are held. A
-joint missing in a frame keeps its last frame (see the joint-frame rules).
+joint missing in a frame keeps its last frame (see the joint-frame rules); a branch joint
+whose side joint is missing keeps its last turn.
 """
 
 from __future__ import annotations
@@ -83,15 +95,76 @@ _CHILDREN: list[list[int]] = [
     [c for c in range(N_JOINTS) if PARENT[c] == j] for j in range(N_JOINTS)
 ]
 
+Hierarchy = Literal["branches", "kinect"]
+HIERARCHIES: Final[tuple[str, ...]] = ("branches", "kinect")
+
+#: The side branches (children other than a joint's :data:`PRIMARY_CHILD`) and the name of the
+#: zero-offset joint that carries the bone to each in the ``"branches"`` hierarchy. It sits at
+#: the parent joint (``PelvisLeft`` at SpineBase, ``ClavicleLeft`` at SpineShoulder,
+#: ``ThumbBaseLeft`` at HandLeft), so importers draw it as the bone parent -> side joint.
+BRANCH_JOINTS: Final[dict[Joint, str]] = {
+    J.HipLeft: "PelvisLeft",
+    J.HipRight: "PelvisRight",
+    J.ShoulderLeft: "ClavicleLeft",
+    J.ShoulderRight: "ClavicleRight",
+    J.ThumbLeft: "ThumbBaseLeft",
+    J.ThumbRight: "ThumbBaseRight",
+}
+
+
+@dataclass(frozen=True)
+class _Tree:
+    """The file's joints: nodes ``0..24`` are the Kinect joints (by index), then the branch
+    joints. ``joint[k]``: the Kinect joint a node is, or for a branch joint the side joint it
+    carries; ``children[k]``: in file order (the Kinect order, a branch joint in place of its
+    side joint); ``order``: parents first."""
+
+    names: tuple[str, ...]
+    parents: tuple[int, ...]
+    joint: tuple[int, ...]
+    branch: tuple[bool, ...]
+    children: tuple[tuple[int, ...], ...]
+    order: tuple[int, ...]
+
+
+def _tree(hierarchy: Hierarchy) -> _Tree:
+    if hierarchy not in HIERARCHIES:
+        raise ExportConfigError(
+            f"bvh: hierarchy must be one of {', '.join(HIERARCHIES)}, got {hierarchy!r}"
+        )
+    names = list(JOINT_NAMES)
+    parents = [int(p) for p in PARENT]
+    joint = list(range(N_JOINTS))
+    branch = [False] * N_JOINTS
+    if hierarchy == "branches":
+        for side, name in BRANCH_JOINTS.items():
+            names.append(name)
+            parents.append(int(PARENT[side]))
+            joint.append(int(side))
+            branch.append(True)
+            parents[side] = len(names) - 1
+    n = len(names)
+    children = tuple(
+        tuple(sorted((c for c in range(n) if parents[c] == k), key=lambda c: joint[c]))
+        for k in range(n)
+    )
+    order = [int(J.SpineBase)]
+    for k in order:
+        order.extend(children[k])
+    return _Tree(tuple(names), tuple(parents), tuple(joint), tuple(branch), children, tuple(order))
+
 
 @dataclass(frozen=True, eq=False)
 class BvhMotion:
     """A skeleton and its motion, metres and rotation matrices (before formatting).
 
-    ``offsets`` ``(25, 3)``: each joint's offset from its parent in the rest pose (the root's is
-    zero); ``end_sites`` ``(25, 3)``: the End Site offset of each leaf (NaN for other joints);
-    ``root_positions`` ``(T, 3)``; ``local_rotations`` ``(T, 25, 3, 3)``: each joint's rotation
-    relative to its parent (the root's is global).
+    The file's ``K`` joints are ``names`` with ``parents`` (``-1`` for the root): the 25 Kinect
+    joints first, by index, then the branch joints of the ``"branches"`` hierarchy
+    (:data:`BRANCH_JOINTS`). ``offsets`` ``(K, 3)``: each joint's offset from its parent in the
+    rest pose (the root's and the branch joints' are zero); ``end_sites`` ``(K, 3)``: the End
+    Site offset of each leaf (NaN for other joints); ``root_positions`` ``(T, 3)``;
+    ``local_rotations`` ``(T, K, 3, 3)``: each joint's rotation relative to its parent (the
+    root's is global).
     """
 
     offsets: FloatArray
@@ -101,6 +174,8 @@ class BvhMotion:
     frame_time_s: float
     #: ``(T,)`` the person is in the frame (else the frame holds their last pose)
     present: npt.NDArray[np.bool_] | None = None
+    names: tuple[str, ...] = tuple(JOINT_NAMES)
+    parents: tuple[int, ...] = tuple(int(p) for p in PARENT)
 
     @property
     def held_frames(self) -> int:
@@ -219,6 +294,7 @@ def bvh_motion(
     session_ns: npt.ArrayLike | None = None,
     bone_lengths: npt.ArrayLike | None = None,
     aim: bool = True,
+    hierarchy: Hierarchy = "branches",
 ) -> BvhMotion:
     """The BVH skeleton and motion of one person's world-frame joint series.
 
@@ -228,7 +304,12 @@ def bvh_motion(
     appear). ``bone_lengths`` ``(25,)`` (metres, NaN where unknown): lengths to use instead
     of the recording's medians. ``aim``: turn each bone to point from its rebuilt parent at
     the fused joint (:func:`_aimed`); without it, bones take the fused bone directions.
+    ``hierarchy``: ``"branches"`` (default) gives each side branch its own zero-offset joint
+    (:data:`BRANCH_JOINTS`), so every bone is aimed on its own; ``"kinect"`` writes the 25
+    Kinect joints only, where a joint with several children turns them all with one rotation
+    (the least-squares one) and the side joints sit only near their fused positions.
     """
+    tree = _tree(hierarchy)
     pos_in = np.asarray(series.positions, dtype=np.float64)
     if pos_in.shape[0] == 0:
         raise ExportConfigError("bvh: the person has no frames")
@@ -266,24 +347,24 @@ def bvh_motion(
         if idx.size:
             last = np.maximum.accumulate(np.where(valid_p[:, j], np.arange(m), -1))
             rot_p[:, j] = rot_p[np.where(last >= 0, last, idx[0]), j]
-    global_p = np.einsum("tjab,jcb->tjac", rot_p, rest)
+    k_nodes = len(tree.names)
+    global_p = np.empty((m, k_nodes, 3, 3))
+    global_p[:, :N_JOINTS] = np.einsum("tjab,jcb->tjac", rot_p, rest)
     for j in _order():
         if not valid_p[:, j].any() and j != J.SpineBase:
             global_p[:, j] = global_p[:, PARENT[j]]
+    for k in range(N_JOINTS, k_nodes):  # a branch joint starts as its parent joint
+        global_p[:, k] = global_p[:, tree.parents[k]]
 
-    offsets = np.zeros((N_JOINTS, 3))
+    offsets = np.zeros((k_nodes, 3))
+    side = [c for c in range(1, N_JOINTS) if PRIMARY_CHILD[PARENT[c]] != c]
     for c in range(1, N_JOINTS):
-        par = int(PARENT[c])
-        if PRIMARY_CHILD[par] == c:
-            offsets[c] = lengths[c] * rest[par][:, 1]
-            continue
-        # a side branch (hips, shoulders, thumbs): where it sits in its parent's frame
-        local = np.einsum("tba,tb->ta", rot_p[:, par], np.nan_to_num(pos_p[:, c] - pos_p[:, par]))
-        good = tracked_p[:, c] & tracked_p[:, par] & fresh_p[:, par]
-        fair = usable_p[:, c] & usable_p[:, par] & fresh_p[:, par]
-        got = _robust_median(local, good, fair)
-        offsets[c] = rest_pos[c] - rest_pos[par] if got is None else rest[par] @ got
-    end_sites = np.full((N_JOINTS, 3), np.nan)
+        if c not in side:
+            offsets[c] = lengths[c] * rest[PARENT[c]][:, 1]
+    # a side branch (hips, shoulders, thumbs): where it sits in its parent's frame
+    _measure_sides(offsets, side, rot_p, pos_p, pos_p, usable_p, tracked_p, fresh_p,
+                   rest, rest_pos, lengths, tree)  # fmt: skip
+    end_sites = np.full((k_nodes, 3), np.nan)
     for j in range(N_JOINTS):
         if not _CHILDREN[j]:
             end_sites[j] = 0.25 * lengths[j] * rest[j][:, 1]
@@ -292,25 +373,17 @@ def bvh_motion(
     last = np.maximum.accumulate(np.where(have, np.arange(m), -1))
     root_p = pos_p[np.where(last >= 0, last, np.flatnonzero(have)[0]), J.SpineBase]
     if aim:
-        aimed = _aimed(global_p, offsets, pos_p, usable_p, root_p)
+        aimed, built = _aimed(global_p, tree, offsets, pos_p, usable_p, root_p)
         # once more with the side branches' offsets measured in the aimed frames
-        built = _forward(aimed, offsets, root_p)
-        for c in range(1, N_JOINTS):
-            par = int(PARENT[c])
-            if PRIMARY_CHILD[par] == c:
-                continue
-            local = np.einsum(
-                "tba,tb->ta", aimed[:, par], np.nan_to_num(pos_p[:, c] - built[:, par])
-            )
-            good = tracked_p[:, c] & tracked_p[:, par] & fresh_p[:, par]
-            fair = usable_p[:, c] & usable_p[:, par] & fresh_p[:, par]
-            got = _robust_median(local, good, fair)
-            if got is not None:
-                offsets[c] = got
-        global_p = _aimed(global_p, offsets, pos_p, usable_p, root_p)
+        aimed_frames = aimed[:, :N_JOINTS] @ rest[None]
+        _measure_sides(offsets, side, aimed_frames, built[:, :N_JOINTS], pos_p, usable_p,
+                       tracked_p, fresh_p, rest, rest_pos, lengths, tree, keep=True)  # fmt: skip
+        global_p, _ = _aimed(global_p, tree, offsets, pos_p, usable_p, root_p)
+    elif tree.branch[-1]:
+        global_p, _ = _aimed(global_p, tree, offsets, pos_p, usable_p, root_p, joints=False)
     local_p = global_p.copy()
-    for j in range(1, N_JOINTS):
-        local_p[:, j] = np.einsum("tba,tbc->tac", global_p[:, PARENT[j]], global_p[:, j])
+    for k in range(1, k_nodes):
+        local_p[:, k] = np.einsum("tba,tbc->tac", global_p[:, tree.parents[k]], global_p[:, k])
 
     # onto the session's grid: each grid frame takes the person's latest frame at or before
     # it (the first before they appear)
@@ -320,61 +393,121 @@ def bvh_motion(
     filled = np.maximum.accumulate(slot)
     filled = np.where(filled >= 0, filled, 0)
     return BvhMotion(
-        offsets, end_sites, root_p[filled], local_p[filled], frame_time_s, present=present
-    )
+        offsets, end_sites, root_p[filled], local_p[filled], frame_time_s, present=present,
+        names=tree.names, parents=tree.parents,
+    )  # fmt: skip
+
+
+def _measure_sides(
+    offsets: FloatArray,
+    side: list[int],
+    frames: FloatArray,
+    parent_pos: FloatArray,
+    pos: FloatArray,
+    usable: npt.NDArray[np.bool_],
+    tracked: npt.NDArray[np.bool_],
+    fresh: npt.NDArray[np.bool_],
+    rest: FloatArray,
+    rest_pos: FloatArray,
+    lengths: FloatArray,
+    tree: _Tree,
+    *,
+    keep: bool = False,
+) -> None:
+    """Set each side joint's rest offset (in place) to where it sits, by the median, in its
+    parent's joint frame ``frames`` ``(T, 25, 3, 3)`` (columns: the frame's axes in the world),
+    from ``parent_pos`` ``(T, 25, 3)``; with a branch joint carrying it, scaled to the bone's
+    length so that turning it reaches the joint. ``keep``: leave an offset never measured."""
+    for c in side:
+        par = int(PARENT[c])
+        rel = np.nan_to_num(pos[:, c] - parent_pos[:, par])
+        local = np.einsum("tba,tb->ta", frames[:, par], rel)
+        good = tracked[:, c] & tracked[:, par] & fresh[:, par]
+        fair = usable[:, c] & usable[:, par] & fresh[:, par]
+        got = _robust_median(local, good, fair)
+        if got is None:
+            if not keep:
+                offsets[c] = rest_pos[c] - rest_pos[par]
+            continue
+        off = rest[par] @ got
+        norm = float(np.linalg.norm(off))
+        if tree.parents[c] != par and norm > 1e-9:
+            off = off * (lengths[c] / norm)
+        offsets[c] = off
 
 
 def _aimed(
     global_rot: FloatArray,
+    tree: _Tree,
     offsets: FloatArray,
     pos: FloatArray,
     usable: npt.NDArray[np.bool_],
     root: FloatArray,
-) -> FloatArray:
-    """``global_rot`` ``(T, 25, 3, 3)`` with each joint turned so that its children, placed by
+    *,
+    joints: bool = True,
+) -> tuple[FloatArray, FloatArray]:
+    """``global_rot`` ``(T, K, 3, 3)`` with each joint turned so that its children, placed by
     the file's forward kinematics from the joint's rebuilt position (parents first), land as
     near their fused positions as one rotation allows: the least-squares rotation (Kabsch)
     over the children seen in the frame, the shortest arc onto the one child where only one is.
     With one length per bone, bones along the fused directions let each joint inherit every
-    error of the joints above it; aimed, a joint is off by its own bone's change only."""
+    error of the joints above it; aimed, a joint is off by its own bone's change only.
+
+    A branch joint turns, by the shortest arc in its parent's frame, onto its one side joint;
+    where that joint is not seen it keeps its last turn (its first before it is seen).
+    ``joints=False`` turns the branch joints only. Returns the rotations and ``(T, K, 3)`` the
+    rebuilt positions."""
     g = global_rot.copy()
     t = pos.shape[0]
-    built = np.zeros((t, N_JOINTS, 3))
+    built = np.zeros((t, len(tree.names), 3))
     built[:, J.SpineBase] = root
-    for j in _order():
-        kids = _CHILDREN[j]
-        if kids:
-            a = np.einsum("tab,kb->tka", g[:, j], offsets[kids])  # children as placed now
-            b = pos[:, kids] - built[:, j, None]  # where they are
-            w = (usable[:, kids] & np.all(np.isfinite(b), axis=-1)).astype(np.float64)
-            b = np.nan_to_num(b)
-            n_seen = w.sum(axis=1)
-            # one child: the shortest arc; several: the least-squares rotation
-            h = np.einsum("tk,tka,tkb->tab", w, b, a)
-            u, _, vt = np.linalg.svd(h)
-            d = np.sign(np.linalg.det(u @ vt))
-            fix = np.ones((t, 3))
-            fix[:, 2] = d
-            r = np.einsum("tab,tb,tbc->tac", u, fix, vt)
-            one = n_seen == 1
-            if one.any():
-                k = np.argmax(w[one], axis=1)
-                r[one] = _arc(a[one, k], b[one, k])
-            turn = n_seen >= 1
-            g[turn, j] = r[turn] @ g[turn, j]
-        for k in kids:
-            built[:, k] = built[:, j] + np.einsum("tab,b->ta", g[:, j], offsets[k])
-    return g
+    for j in tree.order:
+        par = tree.parents[j]
+        if tree.branch[j]:
+            c = tree.joint[j]
+            seen = usable[:, c] & np.all(np.isfinite(pos[:, c]), axis=-1)
+            v = np.einsum("tba,tb->ta", g[:, par], np.nan_to_num(pos[:, c] - built[:, j]))
+            turn = _arc(np.broadcast_to(offsets[c], (t, 3)), v)
+            if seen.any():
+                last = np.maximum.accumulate(np.where(seen, np.arange(t), -1))
+                turn = turn[np.where(last >= 0, last, np.flatnonzero(seen)[0])]
+            else:
+                turn = np.broadcast_to(np.eye(3), (t, 3, 3))
+            g[:, j] = g[:, par] @ turn
+        elif joints:
+            kids = [c for c in tree.children[j] if not tree.branch[c]]
+            if kids:
+                _turn_onto(g[:, j], offsets[kids], pos[:, kids] - built[:, j, None],
+                           usable[:, kids])  # fmt: skip
+        for c in tree.children[j]:
+            built[:, c] = built[:, j] + np.einsum("tab,b->ta", g[:, j], offsets[c])
+    return g, built
 
 
-def _forward(global_rot: FloatArray, offsets: FloatArray, root: FloatArray) -> FloatArray:
-    """``(T, 25, 3)`` joint positions by forward kinematics (parents first)."""
-    built = np.zeros((root.shape[0], N_JOINTS, 3))
-    built[:, J.SpineBase] = root
-    for j in _order():
-        for k in _CHILDREN[j]:
-            built[:, k] = built[:, j] + np.einsum("tab,b->ta", global_rot[:, j], offsets[k])
-    return built
+def _turn_onto(
+    g: FloatArray, offsets: FloatArray, targets: FloatArray, seen: npt.NDArray[np.bool_]
+) -> None:
+    """Turn the rotations ``g`` ``(T, 3, 3)`` in place so that the ``offsets`` ``(C, 3)`` they
+    carry point at ``targets`` ``(T, C, 3)``: Kabsch over the children ``seen`` ``(T, C)``,
+    the shortest arc where one is seen, unchanged where none is."""
+    t = g.shape[0]
+    a = np.einsum("tab,kb->tka", g, offsets)  # children as placed now
+    w = (seen & np.all(np.isfinite(targets), axis=-1)).astype(np.float64)
+    b = np.nan_to_num(targets)
+    n_seen = w.sum(axis=1)
+    h = np.einsum("tk,tka,tkb->tab", w, b, a)
+    u, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(u @ vt))
+    fix = np.ones((t, 3))
+    fix[:, 2] = d
+    r = np.einsum("tab,tb,tbc->tac", u, fix, vt)
+    one = n_seen == 1
+    if one.any():
+        k = np.argmax(w[one], axis=1)
+        idx = np.flatnonzero(one)
+        r[one] = _arc(a[idx, k], b[idx, k])
+    turn = n_seen >= 1
+    g[turn] = r[turn] @ g[turn]
 
 
 def _arc(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -402,24 +535,35 @@ def format_bvh(motion: BvhMotion, *, unit: Unit = "cm") -> str:
     if unit not in _SCALE:
         raise ExportConfigError(f"bvh: unit must be 'cm' or 'm', got {unit!r}")
     s = _SCALE[unit]
+    names, parents = motion.names, motion.parents
+    children: list[list[int]] = [[] for _ in names]
+    for k, par in enumerate(parents):
+        if par >= 0:
+            children[par].append(k)
+    # file order: the Kinect order, a branch joint in place of the side joint it carries
+    key = [k if k < N_JOINTS else _carried(k, children) for k in range(len(names))]
+    for kids in children:
+        kids.sort(key=lambda c: key[c])
     lines: list[str] = ["HIERARCHY"]
+    order: list[int] = []
 
     def emit(j: int, depth: int) -> None:
+        order.append(j)
         ind = "\t" * depth
-        head = "ROOT" if j == J.SpineBase else "JOINT"
-        lines.append(f"{ind}{head} {JOINT_NAMES[j]}")
+        head = "ROOT" if parents[j] < 0 else "JOINT"
+        lines.append(f"{ind}{head} {names[j]}")
         lines.append(f"{ind}{{")
         off = motion.offsets[j] * s
         lines.append(f"{ind}\tOFFSET {off[0]:.6f} {off[1]:.6f} {off[2]:.6f}")
-        if j == J.SpineBase:
+        if parents[j] < 0:
             lines.append(
                 f"{ind}\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
             )
         else:
             lines.append(f"{ind}\tCHANNELS 3 Zrotation Xrotation Yrotation")
-        for c in _CHILDREN[j]:
+        for c in children[j]:
             emit(c, depth + 1)
-        if not _CHILDREN[j]:
+        if not children[j]:
             e = motion.end_sites[j] * s
             lines.extend(
                 [
@@ -431,15 +575,7 @@ def format_bvh(motion: BvhMotion, *, unit: Unit = "cm") -> str:
             )
         lines.append(f"{ind}}}")
 
-    order: list[int] = []
-
-    def walk(j: int) -> None:
-        order.append(j)
-        for c in _CHILDREN[j]:
-            walk(c)
-
-    emit(int(J.SpineBase), 0)
-    walk(int(J.SpineBase))
+    emit(parents.index(-1), 0)
     t = motion.root_positions.shape[0]
     rot = motion.local_rotations[:, order].reshape(-1, 3, 3)
     euler = Rotation.from_matrix(rot).as_euler("ZXY", degrees=True).reshape(t, len(order) * 3)
@@ -448,6 +584,13 @@ def format_bvh(motion: BvhMotion, *, unit: Unit = "cm") -> str:
     lines += ["MOTION", f"Frames: {t}", f"Frame Time: {motion.frame_time_s:.9f}"]
     lines += [" ".join(f"{v:.4f}" for v in row) for row in values.tolist()]
     return "\n".join(lines) + "\n"
+
+
+def _carried(k: int, children: list[list[int]]) -> int:
+    """The Kinect joint a branch joint ``k`` carries (its first Kinect descendant)."""
+    while k >= N_JOINTS and children[k]:
+        k = children[k][0]
+    return k
 
 
 def person_series(recording: Recording, person: int | None = None) -> tuple[int, JointSeries]:
@@ -465,7 +608,12 @@ def person_series(recording: Recording, person: int | None = None) -> tuple[int,
 
 
 def write_bvh(
-    recording: Recording, path: str | Path, *, person: int | None = None, unit: Unit = "cm"
+    recording: Recording,
+    path: str | Path,
+    *,
+    person: int | None = None,
+    unit: Unit = "cm",
+    hierarchy: Hierarchy = "branches",
 ) -> tuple[int, BvhMotion]:
     """Write ``person`` of a fused recording as BVH over the whole session; returns the person
     id and the motion. Bone lengths come from the recording's metadata where a fusion stored
@@ -475,6 +623,7 @@ def write_bvh(
         series,
         session_ns=fused_stream(recording).timestamp_ns,
         bone_lengths=metadata_bone_lengths(recording.meta, pid),
+        hierarchy=hierarchy,
     )
     Path(path).write_text(format_bvh(motion, unit=unit), encoding="ascii")
     return pid, motion

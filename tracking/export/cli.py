@@ -194,15 +194,28 @@ def bvh(
         int | None, typer.Option("--person", help="Tracking id (default: seen longest).")
     ] = None,
     unit: Annotated[str, typer.Option("--unit", help="cm (default) or m.")] = "cm",
+    hierarchy: Annotated[
+        str,
+        typer.Option(
+            "--hierarchy",
+            help="branches (default): the 25 Kinect joints plus a joint per side branch (hips, "
+            "shoulders, thumbs), all placed as fused; kinect: the 25 joints only.",
+        ),
+    ] = "branches",
 ) -> None:
     """Write one person of a fused recording as BVH (Blender, MotionBuilder)."""
-    from tracking.export.bvh import write_bvh
+    from tracking.export.bvh import HIERARCHIES, Hierarchy, write_bvh
 
     if unit not in ("cm", "m"):
         raise ExportConfigError(f"--unit: expected 'cm' or 'm', got {unit!r}")
+    if hierarchy not in HIERARCHIES:
+        raise ExportConfigError(
+            f"--hierarchy: expected {' or '.join(map(repr, HIERARCHIES))}, got {hierarchy!r}"
+        )
     pid, motion = write_bvh(
-        read_recording(fused), output, person=person, unit=cast(Literal["cm", "m"], unit)
-    )
+        read_recording(fused), output, person=person, unit=cast(Literal["cm", "m"], unit),
+        hierarchy=cast(Hierarchy, hierarchy),
+    )  # fmt: skip
     frames = motion.root_positions.shape[0]
     held = f" ({motion.held_frames} held: the person is absent)" if motion.held_frames else ""
     console.print(f"wrote {output}: person {pid}, {frames} frames{held}", highlight=False)

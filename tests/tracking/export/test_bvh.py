@@ -9,12 +9,28 @@ from pathlib import Path
 import numpy as np
 import pytest
 from bvh import Bvh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from tests.tracking.export.synthetic import PERIOD_NS, fused_frames, fused_recording
-from tracking.body import JOINT_NAMES, Joint, SensorFrame, TrackingState
-from tracking.export.bench_bvh import bvh_round_trip
-from tracking.export.bvh import write_bvh
+from tests.tracking.export.synthetic import (
+    EPOCH_NS,
+    PERIOD_NS,
+    fused_frames,
+    fused_recording,
+    posed,
+)
+from tracking.body import (
+    JOINT_NAMES,
+    N_JOINTS,
+    PARENT,
+    Joint,
+    JointSeries,
+    SensorFrame,
+    TrackingState,
+)
+from tracking.export.bench_bvh import bvh_forward_kinematics, bvh_round_trip
+from tracking.export.bvh import BRANCH_JOINTS, bvh_motion, format_bvh, write_bvh
 from tracking.export.errors import ExportConfigError
 from tracking.recording import Recording, SensorInfo, SensorStream
 
@@ -22,6 +38,9 @@ from tracking.recording import Recording, SensorInfo, SensorStream
 #: tracked joint in the frames checked. Measured: 0.019 mm worst (print rounding, median bone
 #: lengths of float32 positions; each joint is aimed at its fused children).
 TOLERANCE_M = 0.002
+#: Tolerance where every bone keeps one length (metres): what the file's print rounding (4
+#: decimals of centimetres and degrees) leaves.
+ROUNDING_M = 2e-5
 
 
 def _fk(doc: Bvh, frame: int) -> dict[str, np.ndarray]:
@@ -55,9 +74,13 @@ def test_round_trip_reconstructs_joint_positions(tmp_path: Path) -> None:
     pid, _ = write_bvh(rec, out)
     assert pid == 7
     doc = Bvh(out.read_text())
-    assert doc.get_joints_names()[0] == "SpineBase" and set(doc.get_joints_names()) == set(
-        JOINT_NAMES
-    )
+    names = doc.get_joints_names()
+    assert names[0] == "SpineBase" and set(names) == set(JOINT_NAMES) | set(BRANCH_JOINTS.values())
+    for side, branch in BRANCH_JOINTS.items():  # a zero-offset joint at the parent, per branch
+        assert doc.joint_parent(side.name).name == branch
+        assert doc.joint_parent(branch).name == JOINT_NAMES[PARENT[side]]
+        assert doc.joint_offset(branch) == (0.0, 0.0, 0.0)
+        assert doc.joint_channels(branch) == ["Zrotation", "Xrotation", "Yrotation"]
     assert len(doc.frames) == 90
     assert float(doc.search("Frame", "Time:")[0].value[2]) == pytest.approx(
         PERIOD_NS / 1e9, abs=1e-6
@@ -161,11 +184,101 @@ def test_round_trip_on_the_documented_pipeline(pipeline_fused: Path, tmp_path: P
     assert result["timeline_s"] == pytest.approx(result["session_s"], abs=1e-6)
     tracked, rigid = result["tracked"], result["rigid_oracle"]["tracked"]
     print(f"BVH round trip on the pipeline: {tracked}; rigid worker: {rigid}")
-    # A rigid worker with the same motion comes back to within print rounding, but for a few
-    # millimetres where the least-squares turn of a joint cannot place every child at once.
-    assert rigid["median_mm"] < 0.1 and rigid["max_mm"] < 5.0
-    # The offline fusion holds each person to one set of bone lengths, which the file uses:
-    # the median meets docs/export.md's 5 mm target; the p95 (about 18 mm) is bounded loosely
-    # above the measured figure, short of the 15 mm target.
-    assert tracked["median_mm"] < 5.0 and tracked["p95_mm"] < 25.0
+    # A rigid worker with the same motion comes back to within print rounding.
+    assert rigid["max_mm"] < ROUNDING_M * 1000
+    # The offline fusion holds each person to one set of bone lengths, which the file uses,
+    # and every bone is aimed on its own (a joint per side branch): the fused skeleton comes
+    # back to within print rounding, far inside docs/export.md's targets (median 5 mm, p95
+    # 15 mm), Tracked and Inferred alike.
+    assert tracked["max_mm"] < ROUNDING_M * 1000
+    assert result["inferred"]["max_mm"] < ROUNDING_M * 1000
+    assert result["joints_in_file"] == 31 and set(result["per_joint_tracked"]) <= set(JOINT_NAMES)
+    # Both baselines of the same run (25 Kinect joints only) fall short of it.
+    assert result["baseline_kinect_joints_tracked"]["p95_mm"] > tracked["p95_mm"]
     assert result["baseline_fused_directions_tracked"]["median_mm"] > tracked["median_mm"]
+
+
+def test_kinect_hierarchy_has_the_25_joints_only(tmp_path: Path) -> None:
+    rec = fused_recording(20)
+    out = tmp_path / "kinect.bvh"
+    _, motion = write_bvh(rec, out, hierarchy="kinect")
+    doc = Bvh(out.read_text())
+    assert doc.get_joints_names() == [n for n in _file_order(JOINT_NAMES, PARENT)]
+    assert len(motion.names) == N_JOINTS
+    for c in range(1, N_JOINTS):
+        assert doc.joint_parent(JOINT_NAMES[c]).name == JOINT_NAMES[PARENT[c]]
+    with pytest.raises(ExportConfigError, match="hierarchy must be one of branches, kinect"):
+        write_bvh(rec, tmp_path / "bad.bvh", hierarchy="cmu")  # type: ignore[arg-type]
+
+
+def _file_order(names: list[str] | tuple[str, ...], parents: object) -> list[str]:
+    """Depth first from the root, children in joint order (how the file lists them)."""
+    par = [int(p) for p in parents]  # type: ignore[attr-defined]
+    out: list[str] = []
+
+    def walk(j: int) -> None:
+        out.append(names[j])
+        for c in range(len(par)):
+            if par[c] == j:
+                walk(c)
+
+    walk(par.index(-1))
+    return out
+
+
+#: Side joints, the parent they turn about, and the joints that move with them.
+_SIDES = [
+    (Joint.SpineBase, [Joint.HipLeft, Joint.KneeLeft, Joint.AnkleLeft, Joint.FootLeft]),
+    (Joint.SpineBase, [Joint.HipRight, Joint.KneeRight, Joint.AnkleRight, Joint.FootRight]),
+    (Joint.SpineShoulder, [Joint.ShoulderLeft, Joint.ElbowLeft, Joint.WristLeft,
+                           Joint.HandLeft, Joint.HandTipLeft, Joint.ThumbLeft]),
+    (Joint.SpineShoulder, [Joint.ShoulderRight, Joint.ElbowRight, Joint.WristRight,
+                           Joint.HandRight, Joint.HandTipRight, Joint.ThumbRight]),
+    (Joint.HandLeft, [Joint.ThumbLeft]),
+    (Joint.HandRight, [Joint.ThumbRight]),
+]  # fmt: skip
+
+
+def _moving_branches(angles: np.ndarray) -> JointSeries:
+    """The synthetic worker with each side branch turned about its parent joint by
+    ``angles`` ``(T, 6, 3)`` (rotation vectors, rad) per frame: shrugs, hip hikes and thumbs
+    that move against the rest of the body while every bone keeps its length."""
+    t = angles.shape[0]
+    pos = np.empty((t, N_JOINTS, 3))
+    for k in range(t):
+        p = posed(k * PERIOD_NS / 1e9)
+        for (pivot, moving), rv in zip(_SIDES, angles[k], strict=True):
+            p[moving] = Rotation.from_rotvec(rv).apply(p[moving] - p[pivot]) + p[pivot]
+        pos[k] = p
+    return JointSeries(
+        timestamp_ns=EPOCH_NS + PERIOD_NS * np.arange(t, dtype=np.int64),
+        positions=pos,
+        states=np.full((t, N_JOINTS), TrackingState.Tracked, dtype=np.uint8),
+        orientations=np.full((t, N_JOINTS, 4), np.nan),
+    )
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    st.integers(min_value=2, max_value=6),
+    st.floats(min_value=0.05, max_value=0.6),
+    st.integers(min_value=0, max_value=2**32 - 1),
+)
+def test_branch_joints_place_side_branches_that_move(
+    frames: int, amplitude: float, seed: int
+) -> None:
+    """With a joint per side branch, every joint comes back to within print rounding however
+    the branches move against their parents; one rotation per joint (``kinect``) cannot."""
+    rng = np.random.default_rng(seed)
+    angles = rng.uniform(-amplitude, amplitude, size=(frames, len(_SIDES), 3))
+    series = _moving_branches(angles)
+    truth = np.asarray(series.positions)
+    errors = {}
+    for hierarchy in ("branches", "kinect"):
+        motion = bvh_motion(series, hierarchy=hierarchy)
+        names, fk = bvh_forward_kinematics(format_bvh(motion))
+        got = fk[:, [names.index(n) for n in JOINT_NAMES]] / 100.0
+        errors[hierarchy] = np.linalg.norm(got - truth, axis=-1)
+    assert errors["branches"].max() < ROUNDING_M
+    if amplitude > 0.2:  # the branches move far from any one rigid arrangement
+        assert errors["kinect"].max() > 100 * ROUNDING_M

@@ -57,7 +57,15 @@ def test_bvh_command(fused: Path, tmp_path: Path) -> None:
     result = runner.invoke(app, ["bvh", str(fused), "-o", str(out)])
     assert result.exit_code == 0, result.output
     assert "person 7, 6 frames" in result.output
-    assert out.read_text().startswith("HIERARCHY\nROOT SpineBase\n")
+    text = out.read_text()
+    assert text.startswith("HIERARCHY\nROOT SpineBase\n") and "JOINT ClavicleLeft\n" in text
+    kinect = tmp_path / "kinect.bvh"
+    result = runner.invoke(app, ["bvh", str(fused), "-o", str(kinect), "--hierarchy", "kinect"])
+    assert result.exit_code == 0, result.output
+    assert text.count("JOINT ") == 30 and kinect.read_text().count("JOINT ") == 24
+    result = runner.invoke(app, ["bvh", str(fused), "-o", str(kinect), "--hierarchy", "cmu"])
+    assert result.exit_code == 2
+    assert "--hierarchy: expected 'branches' or 'kinect', got 'cmu'" in result.output
 
 
 @pytest.mark.parametrize(
