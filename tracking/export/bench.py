@@ -4,7 +4,8 @@ round trip on the documented pipeline's recording (:mod:`tracking.export.bench_b
 Measured in the same run: :func:`~tracking.export.dtrack.format_dtrack` (vectorised angles, one
 ``%`` template per joint) and a baseline that formats joint by joint the naive way (scipy
 Euler angles per joint, an f-string per value, string concatenation). Both get the same
-pose; the baseline's output is checked to be the same bytes.
+pose; the baseline's output is checked to be the same bytes. Also timed: the same frame with
+the ``6dj`` line, whose joints are computed once for both lines.
 """
 
 from __future__ import annotations
@@ -171,6 +172,7 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
 def _bench_format(n: int) -> dict[str, Any]:
     pose = _pose()
     layout = DTrackLayout(default_joint_map())
+    layout_6dj = DTrackLayout(default_joint_map(), with_6dj=True)
     fast = format_dtrack(pose, layout)
     slow = naive_format_dtrack(pose, layout)
     same = fast == slow
@@ -179,6 +181,7 @@ def _bench_format(n: int) -> dict[str, Any]:
         "budget_us": BUDGET_US,
         "format_dtrack_us": _time_us(lambda: format_dtrack(pose, layout), n),
         "naive_baseline_us": _time_us(lambda: naive_format_dtrack(pose, layout), max(n // 4, 1)),
+        "format_dtrack_6dj_us": _time_us(lambda: format_dtrack(pose, layout_6dj), n),
         "datagram_bytes": len(fast),
         "baseline_output_identical": same,
         "iterations": n,
@@ -193,6 +196,11 @@ def _bench_format(n: int) -> dict[str, Any]:
     table.add_column("bytes", justify="right")
     table.add_row("format_dtrack", f"{results['format_dtrack_us']:.1f}", str(len(fast)))
     table.add_row("naive per-joint baseline", f"{results['naive_baseline_us']:.1f}", str(len(slow)))
+    table.add_row(
+        "format_dtrack with the 6dj line",
+        f"{results['format_dtrack_6dj_us']:.1f}",
+        str(len(format_dtrack(pose, layout_6dj))),
+    )
     console.print(table)
     verdict = "within" if results["within_budget"] else "OVER"
     console.print(

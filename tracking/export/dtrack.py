@@ -92,11 +92,17 @@ def _template(ids: tuple[int, ...], tracked: tuple[bool, ...], sep: str) -> str:
     )
 
 
-def _blocks(person: PersonPose | None, ids: tuple[int, ...], sep: str) -> str:
-    """The joint blocks of one slot, joined by ``sep``."""
-    if person is None:
-        return _template(ids, (False,) * len(ids), sep)
-    n = len(ids)
+_Values = tuple[tuple[bool, ...], tuple[float, ...]]
+
+
+def _values(person: PersonPose) -> _Values:
+    """Which joints are tracked, and their 16 values each (block order), rounded as printed.
+
+    The ``%`` formatting of these 16 floats per joint is the larger part of a frame's time.
+    Writing the digits with numpy instead (digit columns by integer division, or one ``%x``
+    of a binary-coded decimal per value) gives the same bytes, but its two to three dozen
+    calls on arrays of a few hundred values cost more than the formatting they save."""
+    n = person.quality.shape[0]
     rot = person.rotations
     values = np.empty((n, 16))
     values[:, 0] = person.quality
@@ -105,10 +111,19 @@ def _blocks(person: PersonPose | None, ids: tuple[int, ...], sep: str) -> str:
     values[:, 4:7] = euler_xyz_deg(rot)
     values[:, 7:16] = rot.transpose(0, 2, 1).reshape(n, 9)
     # Round as printed, so that tiny negatives print as 0 rather than -0.
-    values = np.rint(values * _SCALE) / _SCALE + 0.0
+    values *= _SCALE
+    np.rint(values, out=values)
+    values /= _SCALE
+    values += 0.0
     tracked = values[:, 0] >= 0.0
-    template = _template(ids, tuple(tracked.tolist()), sep)
-    return template % tuple(values[tracked].ravel().tolist())
+    return tuple(tracked.tolist()), tuple(values[tracked].ravel().tolist())
+
+
+def _blocks(values: _Values | None, ids: tuple[int, ...], sep: str) -> str:
+    """The joint blocks of one slot, joined by ``sep``."""
+    if values is None:
+        return _template(ids, (False,) * len(ids), sep)
+    return _template(ids, values[0], sep) % values[1]
 
 
 def format_dtrack(pose: PoseFrame, layout: DTrackLayout, *, latency_us: int = 0) -> bytes:
@@ -130,13 +145,14 @@ def format_dtrack(pose: PoseFrame, layout: DTrackLayout, *, latency_us: int = 0)
     humans: list[str] = []
     for slot in range(layout.n_slots):
         person = pose.person_in(slot)
+        values = None if person is None else _values(person)  # once for 6d and 6dj
         base = slot * jm.n_ids
-        blocks_6d.append(_blocks(person, tuple(base + i for i in ids), " "))
+        blocks_6d.append(_blocks(values, tuple(base + i for i in ids), " "))
         if layout.with_6dj:
-            if person is None:
+            if values is None:
                 humans.append(f"[{slot} 0]")
             else:
-                humans.append(f"[{slot} {n}]" + _blocks(person, ids, ""))
+                humans.append(f"[{slot} {n}]" + _blocks(values, ids, ""))
     lines.append(f"6d {n * layout.n_slots} " + " ".join(blocks_6d))
     if layout.with_6dj:
         lines.append(f"6dj {layout.n_slots} {layout.n_slots} " + " ".join(humans))
