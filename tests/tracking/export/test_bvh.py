@@ -282,3 +282,17 @@ def test_branch_joints_place_side_branches_that_move(
     assert errors["branches"].max() < ROUNDING_M
     if amplitude > 0.2:  # the branches move far from any one rigid arrangement
         assert errors["kinect"].max() > 100 * ROUNDING_M
+
+
+def test_own_reader_reads_the_file_as_the_pypi_reader(tmp_path: Path) -> None:
+    """ergotrack's BVH reader (the simulator's, for CMU files) and the PyPI one agree on the
+    file, branch joints and End Sites included."""
+    from tracking.sources.bvh import read_bvh
+
+    out = tmp_path / "worker.bvh"
+    write_bvh(fused_recording(12), out)
+    own = read_bvh(out)
+    names, fk = bvh_forward_kinematics(out.read_text())
+    assert set(names) <= set(own.names)
+    world = np.asarray(own.world_positions())[:, [list(own.names).index(n) for n in names]]
+    np.testing.assert_allclose(world, fk, atol=1e-9)
