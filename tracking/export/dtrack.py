@@ -98,10 +98,10 @@ _Values = tuple[tuple[bool, ...], tuple[float, ...]]
 def _values(person: PersonPose) -> _Values:
     """Which joints are tracked, and their 16 values each (block order), rounded as printed.
 
-    The ``%`` formatting of these 16 floats per joint is the larger part of a frame's time.
+    The ``%`` formatting of these 16 floats per joint takes about half of a frame's time.
     Writing the digits with numpy instead (digit columns by integer division, or one ``%x``
     of a binary-coded decimal per value) gives the same bytes, but its two to three dozen
-    calls on arrays of a few hundred values cost more than the formatting they save."""
+    calls on arrays of a few hundred values cost about what the formatting they replace does."""
     n = person.quality.shape[0]
     rot = person.rotations
     values = np.empty((n, 16))
