@@ -4,7 +4,8 @@ round trip on the documented pipeline's recording (:mod:`tracking.export.bench_b
 Measured in the same run: :func:`~tracking.export.dtrack.format_dtrack` (vectorised angles, one
 ``%`` template per joint) and a baseline that formats joint by joint the naive way (scipy
 Euler angles per joint, an f-string per value, string concatenation). Both get the same
-pose; the baseline's output is checked to be the same bytes.
+pose; the baseline's output is checked to be the same bytes. Also timed: the same frame with
+the ``6dj`` line, whose joints are computed once for both lines.
 """
 
 from __future__ import annotations
@@ -120,7 +121,8 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
         f"ergotrack simulate {SCENARIO} --seconds {SECONDS:g} --seed {SEED}, register, fuse"
     )  # fmt: skip
     table = Table(title=f"BVH round trip (PyPI bvh reader), person {result['person']}: "
-                        f"{result['frames']} frames, {result['held_frames']} held")  # fmt: skip
+                        f"{result['frames']} frames, {result['held_frames']} held, "
+                        f"{result['joints_in_file']} joints in the file")  # fmt: skip
     table.add_column("joints")
     table.add_column("n", justify="right")
     table.add_column("median mm", justify="right")
@@ -129,6 +131,14 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
     rows = [
         ("Tracked", result["tracked"]),
         ("Inferred", result["inferred"]),
+        (
+            "baseline: 25 Kinect joints, least-squares turn, Tracked",
+            result["baseline_kinect_joints_tracked"],
+        ),
+        (
+            "baseline: 25 Kinect joints, least-squares turn, Inferred",
+            result["baseline_kinect_joints_inferred"],
+        ),
         (
             "baseline: bones along the fused directions, Tracked",
             result["baseline_fused_directions_tracked"],
@@ -140,6 +150,17 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
         table.add_row(label, str(st["n"]), f"{st['median_mm']:.3g}", f"{st['p95_mm']:.3g}",
                       f"{st['max_mm']:.3g}")  # fmt: skip
     console.print(table)
+    joints = Table(title="BVH round trip per joint, Tracked: the file and the 25-joint baseline")
+    joints.add_column("joint")
+    joints.add_column("n", justify="right")
+    for col in ("median mm", "p95 mm", "max mm", "25 joints: median", "p95", "max"):
+        joints.add_column(col, justify="right")
+    per, kin = result["per_joint_tracked"], result["per_joint_tracked_kinect_joints"]
+    for name in sorted(per, key=lambda k: -kin[k]["p95_mm"]):
+        a, b = per[name], kin[name]
+        joints.add_row(name, str(a["n"]), *(f"{st[k]:.3g}" for st in (a, b)
+                       for k in ("median_mm", "p95_mm", "max_mm")))  # fmt: skip
+    console.print(joints)
     console.print(
         f"timeline {result['timeline_s']:.3f} s for a {result['session_s']:.3f} s session "
         f"(frame time {result['frame_time_s'] * 1000:.3f} ms)",
@@ -151,6 +172,7 @@ def _bench_bvh(fused: Path | None) -> dict[str, Any]:
 def _bench_format(n: int) -> dict[str, Any]:
     pose = _pose()
     layout = DTrackLayout(default_joint_map())
+    layout_6dj = DTrackLayout(default_joint_map(), with_6dj=True)
     fast = format_dtrack(pose, layout)
     slow = naive_format_dtrack(pose, layout)
     same = fast == slow
@@ -159,6 +181,7 @@ def _bench_format(n: int) -> dict[str, Any]:
         "budget_us": BUDGET_US,
         "format_dtrack_us": _time_us(lambda: format_dtrack(pose, layout), n),
         "naive_baseline_us": _time_us(lambda: naive_format_dtrack(pose, layout), max(n // 4, 1)),
+        "format_dtrack_6dj_us": _time_us(lambda: format_dtrack(pose, layout_6dj), n),
         "datagram_bytes": len(fast),
         "baseline_output_identical": same,
         "iterations": n,
@@ -173,6 +196,11 @@ def _bench_format(n: int) -> dict[str, Any]:
     table.add_column("bytes", justify="right")
     table.add_row("format_dtrack", f"{results['format_dtrack_us']:.1f}", str(len(fast)))
     table.add_row("naive per-joint baseline", f"{results['naive_baseline_us']:.1f}", str(len(slow)))
+    table.add_row(
+        "format_dtrack with the 6dj line",
+        f"{results['format_dtrack_6dj_us']:.1f}",
+        str(len(format_dtrack(pose, layout_6dj))),
+    )
     console.print(table)
     verdict = "within" if results["within_budget"] else "OVER"
     console.print(
