@@ -267,7 +267,7 @@ def station_input(
             name=station.name,
             cycle_time_s=station.cycle_time_s,
             gender="f" if worker.sex == "female" else "m",
-            body_height_m=worker.stature_mm / 1000,
+            body_height_m=worker.stature_mm / 1000 if worker.stature_mm is not None else None,
             defaults=defaults,
             tasks=windows,
             lifts=lifts,

@@ -58,7 +58,16 @@ def context(session: Session, a: Assessment) -> tuple[RecordingSession, Station,
     )
 
 
+def _recording_kept(row: RecordingSession | None) -> None:
+    if row is not None and row.erased_at is not None:
+        raise Conflict(
+            f"session {row.id}'s recording and analysis were erased with its worker's personal "
+            "data: it takes no new sheets or revisions"
+        )
+
+
 def create_assessment(session: Session, row: RecordingSession, *, user: User) -> Assessment:
+    _recording_kept(row)
     station = crud.get_or_404(session, Station, row.station_id)
     worker = crud.get_or_404(session, Worker, row.worker_id)
     analysis = get_analysis(session, row.id)  # type: ignore[arg-type]
@@ -162,6 +171,7 @@ def revise(session: Session, a: Assessment, *, user: User) -> Assessment:
     """A new draft from a final sheet (the old one stays as it is)."""
     if a.status != Status.FINAL:
         raise Conflict("only a final sheet is revised; edit this draft itself")
+    _recording_kept(session.get(RecordingSession, a.session_id))
     newer = session.exec(select(Assessment).where(Assessment.revision_of_id == a.id)).first()
     if newer is not None:
         raise Conflict(f"this sheet was revised already (sheet {newer.id}); revise the newest")

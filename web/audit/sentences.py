@@ -18,6 +18,7 @@ VERBS = {
     "finalize": "signed off",
     "measure": "measured the segment lengths of",
     "import": "imported",
+    "erase": "erased",
 }
 ENTITIES = {
     "assessment": "sheet",

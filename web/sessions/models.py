@@ -8,7 +8,7 @@ from typing import Any
 import sqlalchemy as sa
 from sqlmodel import Field, SQLModel
 
-from web._columns import created_at, json_column, version_column
+from web._columns import created_at, json_column, optional_time, version_column
 
 
 class RecordingSession(SQLModel, table=True):
@@ -34,5 +34,8 @@ class RecordingSession(SQLModel, table=True):
         default_factory=list, sa_type=sa.JSON, sa_column_kwargs={"server_default": "[]"}
     )
     created_by_id: int | None = Field(default=None, foreign_key="app_user.id", ondelete="SET NULL")
+    #: When the worker's erasure removed the recording; the row stays only because a
+    #: signed-off sheet stands on it (``web.workers.erasure``).
+    erased_at: datetime | None = optional_time()
     version: int = version_column()
     created_at: datetime = created_at()

@@ -35,7 +35,7 @@ PAGE_SIZE = 50
 def _form(session: Session, values: dict[str, Any]) -> dict[str, Any]:
     return {
         "stations": list_stations(session),
-        "workers": list_workers(session),
+        "workers": [w for w in list_workers(session) if not w.erasure],
         "values": values,
         "errors": {},
     }
@@ -111,15 +111,19 @@ async def session_detail(
 
 
 def _detail(session: Session, settings: Settings, row: RecordingSession) -> dict[str, Any]:
+    if row.erased_at is not None:  # only the signed-off sheets that stand on it remain
+        views: dict[str, Any] = {"analysis": None, "plots": [], "key_frames": [], "critical": []}
+    else:
+        views = analysis_views.page_context(
+            session, row, lambda: read_recording(service.stored_path(settings, row))
+        )
     return {
         "row": row,
         "station": station_heading(session, row.station_id),
         "worker": session.get(Worker, row.worker_id),
         "sheets": assessments.list_for_session(session, row.id),  # type: ignore[arg-type]
         "max_frames": playback.MAX_FRAMES,  # the player's request size
-        **analysis_views.page_context(
-            session, row, lambda: read_recording(service.stored_path(settings, row))
-        ),
+        **views,
     }
 
 

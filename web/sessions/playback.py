@@ -72,6 +72,8 @@ PLAYBACKS: Kept[Playback] = Kept(CACHE_SIZE)
 
 def playback_of(session: Session, settings: Settings, row: RecordingSession) -> Playback:
     """The skeleton of ``row`` (cached; 409 when the recording holds none to play back)."""
+    if row.erased_at is not None:
+        raise Conflict(f"session {row.id}'s recording was erased: nothing to play back")
     stored = session.execute(
         sa.select(col(SessionAnalysis.skeleton_file), col(SessionAnalysis.skeleton_sha256)).where(
             col(SessionAnalysis.session_id) == row.id

@@ -76,6 +76,9 @@ def _refers(session: Session, station_id: int, worker_id: int) -> tuple[Station,
     if errors:
         raise Invalid("; ".join(e["msg"] for e in errors), errors=errors)
     assert station is not None and worker is not None
+    if worker.erasure:
+        message = f"worker {worker.code} was erased: the record takes no new sessions"
+        raise Invalid(message, errors=[{"loc": "worker_id", "msg": message}])
     return station, worker
 
 
@@ -209,7 +212,17 @@ def reanalyse(
 ) -> SessionAnalysis:
     """Analyse again from the stored file (after the station or the task marks changed)."""
     _not_frozen(session, row)
+    not_erased(row)
     return analyse(session, settings, row, read_recording(stored_path(settings, row)), user=user)
+
+
+def not_erased(row: RecordingSession) -> None:
+    """A session whose recording was erased (its worker's erasure) has nothing to analyse."""
+    if row.erased_at is not None:
+        raise Conflict(
+            f"session {row.id}'s recording was erased with its worker's personal data; it is "
+            "kept only for the signed-off sheets that stand on it"
+        )
 
 
 def _not_frozen(session: Session, row: RecordingSession) -> None:

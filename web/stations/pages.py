@@ -6,11 +6,12 @@ from typing import Any, get_args
 
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, Response
+from sqlmodel import Session
 
 from ergonomics.inputs import LoadPattern, RebaCoupling
 from web.deps import LOGGED_IN, CurrentUser, SessionDep
 from web.forms import FormInvalid, form_fields, parse, version_field
-from web.pages import redirect, render, submit
+from web.pages import render, submit
 from web.stations import service, text
 from web.stations.expert_inputs import TASK_FLAGS
 from web.stations.models import Station
@@ -118,10 +119,26 @@ async def station_update(
     return submit(request, "stations/form.html", _form(station, values), action)
 
 
+def _delete_context(session: Session, station: Station) -> dict[str, Any]:
+    return {"station": station, "sessions": service.session_count(session, station.id)}
+
+
+@pages.get("/stations/{station_id}/delete", response_class=HTMLResponse)
+async def station_delete_review(
+    request: Request, station: StationDep, session: SessionDep
+) -> Response:
+    """The confirmation step: what deleting the station removes, before it is removed."""
+    return render(request, "stations/delete.html", _delete_context(session, station))
+
+
 @pages.post("/stations/{station_id}/delete", response_class=HTMLResponse)
 async def station_delete(
     request: Request, station: StationDep, session: SessionDep, user: CurrentUser
 ) -> Response:
-    version = version_field(await request.form())
-    service.delete_station(session, station, version, user=user)
-    return redirect("/stations")
+    form = await request.form()
+
+    def action() -> str:
+        service.delete_station(session, station, version_field(form), user=user)
+        return "/stations"
+
+    return submit(request, "stations/delete.html", _delete_context(session, station), action)

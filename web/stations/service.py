@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from sqlalchemy.orm import lazyload
-from sqlmodel import Session, col, select
+from sqlmodel import Session, col, func, select
 
 from web import crud
 from web.auth.models import User
@@ -79,6 +79,14 @@ def update_station(
         snapshot=snapshot,
         summary=_label(station),
     )
+
+
+def session_count(session: Session, station_id: int | None) -> int:
+    """How many sessions were recorded at the station (they keep it from being deleted)."""
+    from web.sessions.models import RecordingSession
+
+    query = select(func.count()).where(RecordingSession.station_id == station_id)
+    return int(session.exec(query).one())
 
 
 def delete_station(session: Session, station: Station, version: int, *, user: User) -> None:

@@ -13,13 +13,17 @@ from web._columns import created_at, json_column, optional_time, updated_at, ver
 
 class Worker(SQLModel, table=True):
     __tablename__ = "worker"
-    __table_args__ = (sa.CheckConstraint("sex IN ('female', 'male')", name="sex"),)
+    __table_args__ = (
+        sa.CheckConstraint("sex IN ('female', 'male')", name="sex"),
+        sa.CheckConstraint("erasure IN ('', 'pseudonymised', 'deleted')", name="erasure"),
+    )
 
     id: int | None = Field(default=None, primary_key=True)
     code: str = Field(max_length=32, unique=True)
-    stature_mm: int
-    mass_kg: float
-    sex: str = Field(max_length=8)
+    #: Body facts; ``None`` only once the worker is erased (``erasure == "deleted"``).
+    stature_mm: int | None = Field(default=None, nullable=True)
+    mass_kg: float | None = Field(default=None, nullable=True)
+    sex: str | None = Field(default=None, max_length=8, nullable=True)
     notes: str = Field(default="", sa_type=sa.Text)
     #: Segment lengths in metres, measured from tracking on request (``None`` until then).
     segment_lengths_m: dict[str, float] | None = json_column(nullable=True)
@@ -29,6 +33,12 @@ class Worker(SQLModel, table=True):
     #: Per bone ``{"length_m", "frames", "spread_m"}`` and how it was measured
     #: (``web.workers.segments.measure``).
     segment_stats: dict[str, Any] | None = json_column(nullable=True)
+    #: Body dimensions and the population they are read against
+    #: (``web.workers.anthropometry``); ``None`` until entered.
+    anthropometry: dict[str, Any] | None = json_column(nullable=True)
+    #: ``""``; ``"pseudonymised"`` or ``"deleted"`` once erased (``web.workers.erasure``).
+    erasure: str = Field(default="", max_length=16, sa_column_kwargs={"server_default": ""})
+    erased_at: datetime | None = optional_time()
     version: int = version_column()
     created_at: datetime = created_at()
     updated_at: datetime = updated_at()

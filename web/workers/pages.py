@@ -6,15 +6,18 @@ from typing import Any
 
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, Response
-from sqlmodel import Session
+from sqlmodel import Session, col, select
 
+from web.audit.models import AuditEntry
+from web.audit.sentences import sentence
 from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep, SettingsDep
-from web.forms import form_fields, parse, version_field
+from web.forms import FormInvalid, form_fields, parse
+from web.i18n.catalog import gettext as _
 from web.pages import redirect, render, submit
-from web.workers import segments, service
+from web.workers import erasure, segments, service
 from web.workers.models import Worker
 from web.workers.router import WorkerDep
-from web.workers.schemas import SegmentMeasure, WorkerIn, WorkerUpdate
+from web.workers.schemas import ErasureIn, SegmentMeasure, WorkerIn, WorkerUpdate
 
 pages = APIRouter(tags=["pages"], dependencies=LOGGED_IN, include_in_schema=False)
 
@@ -25,7 +28,19 @@ def _form(worker: Worker | None, values: dict[str, Any]) -> dict[str, Any]:
 
 @pages.get("/workers", response_class=HTMLResponse)
 async def worker_list(request: Request, session: SessionDep) -> Response:
-    return render(request, "workers/list.html", {"workers": service.list_workers(session)})
+    ctx: dict[str, Any] = {
+        "workers": service.list_workers(session),
+        "erased": None,
+        "sentence": sentence,
+    }
+    pseudonym = request.query_params.get("erased", "")
+    if pseudonym.startswith("erased-"):  # after an erasure that deleted the record
+        query = select(AuditEntry).where(
+            AuditEntry.action == "erase",
+            col(AuditEntry.summary).contains(pseudonym, autoescape=True),
+        )
+        ctx["erased"] = session.exec(query.order_by(col(AuditEntry.id).desc())).first()
+    return render(request, "workers/list.html", ctx)
 
 
 @pages.get("/workers/new", response_class=HTMLResponse)
@@ -47,6 +62,8 @@ async def worker_create(request: Request, session: SessionDep, user: CurrentUser
 def _detail(session: Session, worker: Worker) -> dict[str, Any]:
     return {
         "worker": worker,
+        "erasure_entry": _erasure_entry(session, worker.id) if worker.erasure else None,
+        "sentence": sentence,
         "sessions": segments.sessions_of(session, worker.id),  # type: ignore[arg-type]
         "values": {},
         "errors": {},
@@ -98,9 +115,62 @@ async def worker_update(
     return submit(request, "workers/form.html", _form(worker, values), action)
 
 
-@pages.post("/workers/{worker_id}/delete", response_class=HTMLResponse)
-async def worker_delete(
+def _erasure_entry(session: Session, worker_id: int | None) -> AuditEntry | None:
+    """The audit entry of the worker's erasure (its sentence says what was erased)."""
+    query = select(AuditEntry).where(
+        AuditEntry.entity == "worker",
+        AuditEntry.entity_id == worker_id,
+        AuditEntry.action == "erase",
+    )
+    return session.exec(query.order_by(col(AuditEntry.id).desc())).first()
+
+
+def _erase_context(session: Session, worker: Worker, values: dict[str, Any]) -> dict[str, Any]:
+    return {"worker": worker, "plan": erasure.plan(session, worker), "values": values, "errors": {}}
+
+
+@pages.get("/workers/{worker_id}/erase", response_class=HTMLResponse)
+def worker_erase_review(
     request: Request, worker: WorkerDep, session: SessionDep, user: AdminUser
 ) -> Response:
-    service.delete_worker(session, worker, version_field(await request.form()), user=user)
-    return redirect("/workers")
+    """The confirmation step: what erasing will do, both ways, before anything happens."""
+    if worker.erasure:
+        return redirect(f"/workers/{worker.id}")
+    return render(request, "workers/erase.html", _erase_context(session, worker, {}))
+
+
+@pages.post("/workers/{worker_id}/erase", response_class=HTMLResponse)
+async def worker_erase(
+    request: Request,
+    worker: WorkerDep,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: AdminUser,
+) -> Response:
+    values = form_fields(await request.form())
+    ctx = _erase_context(session, worker, values)
+    worker_id, code = worker.id, worker.code
+
+    def action() -> str:
+        errors = {}
+        if values.get("mode") not in erasure.MODES:
+            errors["mode"] = _("choose to pseudonymise or to delete")
+        if values.get("confirm_code", "") != code:
+            errors["confirm_code"] = _("type the code %(code)s exactly as shown") % {"code": code}
+        if errors:
+            raise FormInvalid(errors)
+        data = parse(ErasureIn, {k: values.get(k) for k in ("mode", "version", "token")})
+        result = erasure.erase(
+            session,
+            settings,
+            worker,
+            mode=data.mode,
+            version=data.version,
+            token=data.token,
+            user=user,
+        )
+        if result.worker_deleted:
+            return f"/workers?erased={result.pseudonym}"
+        return f"/workers/{worker_id}"
+
+    return submit(request, "workers/erase.html", ctx, action)

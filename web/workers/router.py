@@ -8,9 +8,17 @@ from fastapi import APIRouter, Depends, Query, Response
 
 from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep, SettingsDep
 from web.schemas import MAX_ID, Page, PathId, check_same_id
-from web.workers import segments, service
+from web.workers import erasure, segments, service
 from web.workers.models import Worker
-from web.workers.schemas import SegmentMeasure, WorkerIn, WorkerPublic, WorkerUpdate
+from web.workers.schemas import (
+    ErasureIn,
+    ErasurePlanPublic,
+    ErasurePublic,
+    SegmentMeasure,
+    WorkerIn,
+    WorkerPublic,
+    WorkerUpdate,
+)
 
 router = APIRouter(prefix="/api/workers", tags=["workers"], dependencies=LOGGED_IN)
 
@@ -50,11 +58,50 @@ def update_worker(
 def delete_worker(
     worker: WorkerDep,
     session: SessionDep,
+    settings: SettingsDep,
     user: AdminUser,
     version: Annotated[int, Query(ge=1, le=MAX_ID, description="the version being deleted")],
 ) -> Response:
-    service.delete_worker(session, worker, version, user=user)
+    """Delete a worker without sessions (one with sessions: 409, see ``.../erasure``)."""
+    service.delete_worker(session, settings, worker, version, user=user)
     return Response(status_code=204)
+
+
+def plan_public(p: erasure.Plan) -> ErasurePlanPublic:
+    return ErasurePlanPublic(
+        worker_id=p.worker_id,
+        version=p.version,
+        token=p.token,
+        sessions=list(p.sessions),
+        recordings=len(p.recordings),
+        shared_recordings=len(p.shared_recordings),
+        analyses=p.analyses,
+        drafts=list(p.drafts),
+        finals=list(p.finals),
+        anchored=list(p.anchored),
+    )
+
+
+@router.get("/{worker_id}/erasure", response_model=ErasurePlanPublic)
+def erasure_plan(worker: WorkerDep, session: SessionDep, user: AdminUser) -> ErasurePlanPublic:
+    """What erasing the worker would touch; send its ``token`` back to erase (admins)."""
+    return plan_public(erasure.plan(session, worker))
+
+
+@router.post("/{worker_id}/erasure", response_model=ErasurePublic)
+def erase_worker(
+    worker: WorkerDep,
+    data: ErasureIn,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: AdminUser,
+) -> ErasurePublic:
+    """Pseudonymise or delete the worker's personal data and recordings (see
+    ``web.workers.erasure``); 409 when the data changed since the plan was read."""
+    r = erasure.erase(
+        session, settings, worker, mode=data.mode, version=data.version, token=data.token, user=user
+    )
+    return ErasurePublic(**vars(r), summary=r.sentence())
 
 
 @router.post("/{worker_id}/segments", response_model=WorkerPublic)

@@ -34,12 +34,24 @@ class WorkerUpdate(WorkerIn, Versioned, RoundTrip):
         "segments_measured_at",
         "segments_session_id",
         "segment_stats",
+        "erasure",
+        "erased_at",
     }
 
 
-class WorkerPublic(WorkerIn, Output):
+class WorkerPublic(Output):
     id: int
     version: int
+    code: str
+    #: ``None`` only for a worker erased with ``delete`` (kept as the pseudonym of signed-off
+    #: sheets).
+    stature_mm: int | None
+    mass_kg: float | None
+    sex: Sex | None
+    notes: str
+    #: ``""``, or ``"pseudonymised"`` / ``"deleted"`` with the time it was erased.
+    erasure: str
+    erased_at: datetime | None
     #: Measured from tracking on request; ``None`` until then.
     segment_lengths_m: dict[str, float] | None
     segments_measured_at: datetime | None
@@ -55,3 +67,45 @@ class SegmentMeasure(Input, Versioned):
     """Measure the segment lengths from one of the worker's sessions."""
 
     session_id: int = Field(ge=1, le=MAX_ID, description="a session of this worker")
+
+
+class ErasurePlanPublic(Output):
+    """What erasing the worker would touch; ``token`` confirms this plan in the erasure."""
+
+    worker_id: int
+    version: int
+    token: str
+    sessions: list[int]
+    #: Recording files removed when deleting (those another worker's session holds stay).
+    recordings: int
+    shared_recordings: int
+    analyses: int
+    drafts: list[int]
+    #: Signed-off sheets: kept as documents of record under the pseudonym, in either mode.
+    finals: list[int]
+    #: Sessions kept (without their recording) because a signed-off sheet stands on them.
+    anchored: list[int]
+
+
+class ErasureIn(Input, Versioned):
+    mode: Literal["pseudonymise", "delete"] = Field(
+        description="pseudonymise: a new code, free text cleared, data kept; delete: sessions, "
+        "recordings, analyses, draft sheets and body facts deleted"
+    )
+    token: str = Field(
+        min_length=1, max_length=64, description="the reviewed plan's token (GET .../erasure)"
+    )
+
+
+class ErasurePublic(Output):
+    mode: str
+    pseudonym: str
+    sessions_deleted: int
+    sessions_kept: int
+    recordings_deleted: int
+    analyses_deleted: int
+    drafts_deleted: int
+    finals_kept: int
+    worker_deleted: bool
+    files_left: list[str]
+    summary: str

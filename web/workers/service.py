@@ -9,6 +9,7 @@ from sqlmodel import Session, col, select
 from web import crud
 from web.auth.models import User
 from web.errors import Conflict
+from web.settings import Settings
 from web.workers.models import Worker
 from web.workers.schemas import WorkerIn, WorkerUpdate
 
@@ -40,7 +41,17 @@ def create_worker(session: Session, data: WorkerIn, *, user: User) -> Worker:
     return crud.create(session, worker, user=user, snapshot=snapshot, summary=f"worker {data.code}")
 
 
+def check_not_erased(worker: Worker) -> None:
+    """An erased worker's record is a pseudonym only: it takes no edits and no new sessions."""
+    if worker.erasure:
+        raise Conflict(
+            f"worker {worker.code} was erased ({worker.erasure}): the record takes no edits "
+            "and no new sessions"
+        )
+
+
 def update_worker(session: Session, worker: Worker, data: WorkerUpdate, *, user: User) -> Worker:
+    check_not_erased(worker)
     _check_code_free(session, data.code, own_id=worker.id)
     return crud.edit(
         session,
@@ -53,5 +64,20 @@ def update_worker(session: Session, worker: Worker, data: WorkerUpdate, *, user:
     )
 
 
-def delete_worker(session: Session, worker: Worker, version: int, *, user: User) -> None:
-    crud.remove(session, worker, version, user=user, summary=f"worker {worker.code}")
+def delete_worker(
+    session: Session, settings: Settings, worker: Worker, version: int, *, user: User
+) -> None:
+    """Delete a worker without sessions: the erasure's ``delete`` (the audit log keeps no
+    personal data of theirs either); one with sessions needs a reviewed erasure (409)."""
+    from web.workers import erasure
+
+    p = erasure.plan(session, worker)
+    if p.sessions:
+        raise Conflict(
+            f"worker {worker.code} has {len(p.sessions)} session(s): review the erasure first "
+            f"(GET /api/workers/{worker.id}/erasure) and choose to pseudonymise or delete",
+            errors=[{"loc": "mode", "msg": "choose pseudonymise or delete"}],
+        )
+    erasure.erase(
+        session, settings, worker, mode="delete", version=version, token=p.token, user=user
+    )
