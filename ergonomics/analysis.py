@@ -24,6 +24,7 @@ from ergonomics.angles.body import (
 )
 from ergonomics.angles.thresholds import Thresholds
 from ergonomics.angles.vertical import VerticalCheck, check_up_against_skeleton
+from ergonomics.anthropometry import POPULATIONS
 from ergonomics.critical import CriticalInterval
 from ergonomics.inputs import StationInput
 from ergonomics.methods import eaws, niosh
@@ -213,6 +214,8 @@ def analyze_series(
             up=u,
             floor_offset_m=floor_offset_m,
             body_height_m=station.body_height_m,
+            population=POPULATIONS[station.population],
+            body=station.body,
             posture_at={k: m.score for k, m in fs.methods.items()},
             angles_at=fs.angles,
         )

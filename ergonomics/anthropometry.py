@@ -9,11 +9,18 @@ workforce) before a report relies on them.
 
 *Forward grip reach* is measured from the back of the shoulders to the grip axis; it is used
 here as the reach of the arm from the shoulder joint.
+
+A :class:`Population` names its data set and source; the reach check's P5–P95 bodies and a
+worker's anthropometric record (a percentile of it, or measured dimensions placed in it) come
+from the same one, so the sheet compares like with like. Only the table above is held; a
+workforce measured against another standard (DIN 33402-2 for German adults) needs that
+standard's table added as a second :class:`Population` from the printed tables.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Final, Literal
 
 
@@ -23,7 +30,8 @@ class BodySize:
 
     label: str
     sex: Literal["f", "m"]
-    percentile: int
+    #: ``None`` for a body measured, not read from a table.
+    percentile: int | None
     stature_m: float
     shoulder_height_m: float
     forward_grip_reach_m: float
@@ -43,3 +51,71 @@ PERCENTILES: Final = (
     BodySize("P50 male", "m", 50, 1.740, 1.425, 0.780, 2.060),
     BodySize("P95 male", "m", 95, 1.855, 1.535, 0.840, 2.190),
 )
+
+#: The dimensions of a :class:`BodySize`, in the order forms and tables show them.
+DIMENSIONS: Final = (
+    "stature_m",
+    "shoulder_height_m",
+    "forward_grip_reach_m",
+    "vertical_grip_reach_m",
+)
+
+
+@dataclass(frozen=True)
+class Population:
+    """A design population: its name, its source, and its percentile bodies of each sex."""
+
+    key: str
+    name: str
+    source: str
+    sizes: tuple[BodySize, ...]
+
+    def of_sex(self, sex: Literal["f", "m"]) -> tuple[BodySize, ...]:
+        """The bodies of ``sex``, smallest percentile first."""
+        return tuple(
+            sorted((b for b in self.sizes if b.sex == sex), key=lambda b: b.percentile or 0)
+        )
+
+    def percentiles(self, sex: Literal["f", "m"]) -> tuple[int, ...]:
+        return tuple(b.percentile for b in self.of_sex(sex) if b.percentile is not None)
+
+    def body(self, sex: Literal["f", "m"], percentile: int) -> BodySize:
+        """The table's body of ``sex`` at ``percentile`` (``ValueError`` naming those held)."""
+        for b in self.of_sex(sex):
+            if b.percentile == percentile:
+                return b
+        held = ", ".join(f"P{p}" for p in self.percentiles(sex))
+        raise ValueError(f"{self.name} holds {held} for this sex, not P{percentile}")
+
+    def placement(self, sex: Literal["f", "m"], dimension: str, value_m: float) -> str:
+        """Where ``value_m`` of ``dimension`` lies among the bodies of ``sex``: ``"P50"`` (within
+        5 mm of it), ``"P5–P50"``, ``"below P5"``, ``"above P95"``."""
+        bodies = self.of_sex(sex)
+        values = [(f"P{b.percentile}", getattr(b, dimension)) for b in bodies]
+        for label, v in values:
+            if abs(value_m - v) <= 0.005:
+                return label
+        if value_m < values[0][1]:
+            return f"below {values[0][0]}"
+        for (lo, a), (hi, b) in pairwise(values):
+            if a <= value_m <= b:
+                return f"{lo}–{hi}"
+        return f"above {values[-1][0]}"
+
+
+POPULATIONS: Final = {
+    "bodyspace-gb": Population(
+        "bodyspace-gb", "British adults aged 19–65 (Bodyspace, 3rd ed.)", SOURCE, PERCENTILES
+    ),
+}
+DEFAULT_POPULATION: Final = "bodyspace-gb"
+
+
+def population(key: str) -> Population:
+    """The population ``key`` (``ValueError`` naming the ones held)."""
+    try:
+        return POPULATIONS[key]
+    except KeyError:
+        raise ValueError(
+            f"unknown population {key!r}; known: {', '.join(sorted(POPULATIONS))}"
+        ) from None

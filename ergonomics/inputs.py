@@ -53,6 +53,7 @@ from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_
 import numpy as np
 import scipy.constants
 
+from ergonomics.anthropometry import DEFAULT_POPULATION, POPULATIONS, BodySize
 from ergonomics.provenance import Sourced, derived, entered
 from tracking.errors import ValidationError
 
@@ -281,6 +282,11 @@ class StationInput:
     shift_min: float = 480.0
     gender: Gender = "m"
     body_height_m: float | None = None
+    #: The design population of the reach check's bodies (:mod:`ergonomics.anthropometry`).
+    population: str = DEFAULT_POPULATION
+    #: The worker's own body (a percentile of ``population`` or measured), checked in reach
+    #: ahead of the population's bodies; ``None``: not known.
+    body: BodySize | None = None
     static_threshold_s: float = 60.0
     defaults: TaskInput = field(default_factory=TaskInput)
     tasks: tuple[TaskInput, ...] = ()
@@ -296,6 +302,10 @@ class StationInput:
             raise ValidationError(f"cycle_time_s: must be > 0 s, got {self.cycle_time_s}")
         if self.body_height_m is not None and not 0.5 < self.body_height_m < 2.5:
             raise ValidationError(f"body_height_m: {self.body_height_m} m is not a body height")
+        if self.population not in POPULATIONS:
+            raise ValidationError(
+                f"population: unknown {self.population!r}; known: {', '.join(sorted(POPULATIONS))}"
+            )
         names = {t.name for t in self.tasks}
         for p in self.postures:
             if p.task is not None and p.task not in names:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ergonomics._arrays import FloatArray
 from ergonomics.angles.body import BodyAngles
-from ergonomics.anthropometry import PERCENTILES, SOURCE
+from ergonomics.anthropometry import DEFAULT_POPULATION, POPULATIONS, SOURCE, BodySize, Population
 from ergonomics.inputs import ReachTarget
 from ergonomics.provenance import Sourced, derived, entered
 from tracking.body import Joint
@@ -58,8 +58,10 @@ class ReachResult:
     posture: Mapping[str, float | list[float]]
     scores: Mapping[str, float]
     stature: Sourced[float]
+    #: The worker's own body first when one is given, then the population's P5–P95 bodies.
     population: tuple[PopulationReach, ...]
     source: str = SOURCE
+    population_name: str = POPULATIONS[DEFAULT_POPULATION].name
 
 
 def estimate_stature(positions: FloatArray, up: FloatArray, floor_offset_m: float) -> float:
@@ -79,8 +81,13 @@ def reach_targets(
     body_height_m: float | None = None,
     posture_at: Mapping[str, FloatArray] | None = None,
     angles_at: BodyAngles | None = None,
+    population: Population = POPULATIONS[DEFAULT_POPULATION],
+    body: BodySize | None = None,
 ) -> list[ReachResult]:
     """Reach results for ``targets`` (positions ``(T, 25, 3)`` with NaN for missing joints).
+
+    ``population``'s bodies, and the worker's own ``body`` (a percentile of the same
+    population or measured dimensions) ahead of them, are checked in the tracked posture.
 
     ``posture_at`` maps score names to ``(T,)`` arrays reported at the closest frame;
     ``angles_at`` is a :class:`~ergonomics.angles.BodyAngles` whose frame is reported.
@@ -103,7 +110,7 @@ def reach_targets(
         closest, hand, k = best
         shoulder = positions[k, _HANDS[hand][0]]
         pop = []
-        for size in PERCENTILES:
+        for size in ((body,) if body is not None else ()) + population.sizes:
             scale = size.stature_m / stature.value
             sh = ground[k] + scale * (shoulder - ground[k])
             dist = float(np.linalg.norm(p - sh))
@@ -130,6 +137,8 @@ def reach_targets(
                 scores,
                 stature,
                 tuple(pop),
+                population.source,
+                population.name,
             )
         )
     return out

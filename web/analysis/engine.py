@@ -30,6 +30,7 @@ import numpy.typing as npt
 
 from ergonomics.analysis import Analysis, analyze_series
 from ergonomics.angles.body import WORLD_UP
+from ergonomics.anthropometry import DEFAULT_POPULATION
 from ergonomics.inputs import (
     FROM_FORCE,
     STANDARD_GRAVITY,
@@ -48,6 +49,7 @@ from web.analysis.reach_times import reach_times
 from web.analysis.worksheet_frames import worksheet_frames
 from web.stations.expert_inputs import TASK_FLAGS
 from web.stations.models import Station, Task
+from web.workers.anthropometry import body_of
 from web.workers.models import Worker
 
 #: Most points per timeline series kept for the plots.
@@ -268,6 +270,8 @@ def station_input(
             cycle_time_s=station.cycle_time_s,
             gender="f" if worker.sex == "female" else "m",
             body_height_m=worker.stature_mm / 1000 if worker.stature_mm is not None else None,
+            population=(worker.anthropometry or {}).get("population", DEFAULT_POPULATION),
+            body=body_of(worker),
             defaults=defaults,
             tasks=windows,
             lifts=lifts,

@@ -19,12 +19,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from ergonomics.anthropometry import DIMENSIONS, POPULATIONS
 from ergonomics.inputs import FROM_FORCE
 from web.assessments import worksheets as ws
 from web.assessments.values import Accepts
 from web.sessions.models import RecordingSession
 from web.stations.expert_inputs import TASK_FLAGS
 from web.stations.models import Station, Task
+from web.workers.anthropometry import body_of, describe
 from web.workers.models import Worker
 
 Provenance = Literal["measured", "derived", "entered", "default", "missing"]
@@ -80,6 +82,7 @@ SECTIONS: tuple[Section, ...] = (
             SheetField("worker.stature_mm", "Stature", "mm", editable=False),
             SheetField("worker.mass_kg", "Body mass", "kg", editable=False),
             SheetField("worker.sex", "Sex", editable=False),
+            SheetField("worker.anthropometry", "Anthropometry", editable=False),
         ),
     ),
     Section(
@@ -221,6 +224,7 @@ def initial_fields(
         "worker.stature_mm": sourced(worker.stature_mm, "entered", worker_note),
         "worker.mass_kg": sourced(worker.mass_kg, "entered", worker_note),
         "worker.sex": sourced(worker.sex, "entered", worker_note),
+        "worker.anthropometry": _anthropometry(worker),
         "session.file": sourced(
             row.original_filename, "measured", f"sha256 {row.file_sha256[:12]}"
         ),
@@ -229,6 +233,25 @@ def initial_fields(
         "session.frames": sourced(row.n_frames, "measured"),
     }
     return with_verdicts(fields)
+
+
+def _anthropometry(worker: Worker) -> dict[str, Any]:
+    """The worker's body as the reach check uses it, with its population and source."""
+    body = body_of(worker)
+    if body is None:
+        return sourced(
+            "not entered", "default", "worker record: the reach check uses the population only"
+        )
+    dims = ", ".join(
+        f"{name} {round(getattr(body, d) * 1000)}"
+        for d, name in zip(
+            DIMENSIONS,
+            ("stature", "shoulder height", "forward grip reach", "vertical grip reach"),
+            strict=True,
+        )
+    )
+    pop = POPULATIONS[(worker.anthropometry or {})["population"]]
+    return sourced(f"{describe(worker)}: {dims} mm", "entered", f"worker record; {pop.source}")
 
 
 def with_verdicts(fields: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
@@ -367,6 +390,9 @@ def _reach(result: dict[str, Any]) -> dict[str, Any]:
         if missed:
             line += f", not reached by {', '.join(missed)}"
         lines.append(line)
+    names = {r.get("population_name") for r in checks} - {None}
+    if names:
+        lines.append(f"bodies: {', '.join(sorted(names))} ({checks[0].get('source', '')})")
     return sourced(f"{reached} of {len(checks)}", "derived", "; ".join(lines))
 
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from web.schemas import MAX_ID, Input, Output, RoundTrip, Versioned
+from web.workers.anthropometry import AnthropometryIn, check_against
 
 Sex = Literal["female", "male"]
 
@@ -23,6 +24,15 @@ class WorkerIn(Input):
     mass_kg: float = Field(ge=30, le=250, description="body mass, kg")
     sex: Sex = Field(description="for the methods' force limits (EAWS, NIOSH)")
     notes: str = Field(default="", max_length=10_000)
+    #: Percentile of a named population, or measured dimensions (``None``: not entered).
+    anthropometry: AnthropometryIn | None = None
+
+    @model_validator(mode="after")
+    def _anthropometry_fits(self) -> WorkerIn:
+        errors = check_against(self.anthropometry, self.sex, self.stature_mm)
+        if errors:
+            raise ValueError("; ".join(errors.values()))
+        return self
 
 
 class WorkerUpdate(WorkerIn, Versioned, RoundTrip):
@@ -49,6 +59,7 @@ class WorkerPublic(Output):
     mass_kg: float | None
     sex: Sex | None
     notes: str
+    anthropometry: dict[str, Any] | None
     #: ``""``, or ``"pseudonymised"`` / ``"deleted"`` with the time it was erased.
     erasure: str
     erased_at: datetime | None
