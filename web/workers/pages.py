@@ -16,7 +16,8 @@ from web.audit.sentences import sentence
 from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep, SettingsDep
 from web.forms import FormInvalid, form_fields, parse
 from web.i18n.catalog import gettext as _
-from web.pages import redirect, render, submit
+from web.i18n.catalog import speaking
+from web.pages import redirect, render, submit, user_language
 from web.workers import anthropometry, erasure, segments, service
 from web.workers.anthropometry import MEASURED, AnthropometryIn, check_against
 from web.workers.models import Worker
@@ -177,7 +178,8 @@ async def worker_create(request: Request, session: SessionDep, user: CurrentUser
         worker = service.create_worker(session, _parse(WorkerIn, values), user=user)
         return f"/workers/{worker.id}"
 
-    return submit(request, "workers/form.html", _form(None, values), action)
+    with speaking(user_language(request)):  # the form's messages in the user's language
+        return submit(request, "workers/form.html", _form(None, values), action)
 
 
 def _detail(session: Session, worker: Worker) -> dict[str, Any]:
@@ -235,7 +237,8 @@ async def worker_update(
         service.update_worker(session, worker, _parse(WorkerUpdate, values), user=user)
         return f"/workers/{worker.id}"
 
-    return submit(request, "workers/form.html", _form(worker, values), action)
+    with speaking(user_language(request)):
+        return submit(request, "workers/form.html", _form(worker, values), action)
 
 
 def _erasure_entry(session: Session, worker_id: int | None) -> AuditEntry | None:
@@ -296,4 +299,5 @@ async def worker_erase(
             return f"/workers?erased={result.pseudonym}"
         return f"/workers/{worker_id}"
 
-    return submit(request, "workers/erase.html", ctx, action)
+    with speaking(user_language(request)):
+        return submit(request, "workers/erase.html", ctx, action)
