@@ -121,3 +121,16 @@ def test_the_reach_check_and_the_sheet_use_the_workers_population(
     assert f"bodies: {BODYSPACE.name}" in sheet["fields"]["reach.result"]["note"]
     page = expert.get(f"/assessments/{sheet['id']}").text
     assert "P95 male of British adults" in page
+
+
+def test_the_form_speaks_the_users_language(expert: TestClient) -> None:
+    token = csrf(expert.get("/workers/new").text)
+    chosen = expert.post("/language", data={"csrf_token": token, "language": "de", "next": "/"})
+    assert chosen.status_code == 303
+    form = {"csrf_token": token, "code": "W-1", "stature_mm": "1780", "sex": "male"}
+    bad = expert.post("/workers", data=form | {"mass_kg": "81 kg", "body_basis": "percentile"})
+    assert bad.status_code == 422
+    errors = dict(re.findall(r'id="e-([a-z_]+)">([^<]+)<', bad.text))
+    assert errors["mass_kg"] == "„81 kg“ ist keine Zahl; geben Sie 30 bis 250 kg ein"
+    assert errors["body_percentile"] == "Perzentil wählen"
+    assert "Anthropometrie" in bad.text

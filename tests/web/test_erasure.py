@@ -315,3 +315,27 @@ def test_deleting_a_station_asks_first_and_says_why_it_cannot(
         f"/stations/{other}/delete", data={"csrf_token": form_token(in_use), "version": "1"}
     )
     assert gone.status_code == 303 and expert.get(f"/api/stations/{other}").status_code == 404
+
+
+def test_a_pseudonymised_worker_can_be_deleted_later(
+    admin: TestClient, app: FastAPI, tmp_path: Path
+) -> None:
+    sid = admin.post("/api/stations", json=ROOF).json()["id"]
+    wid = admin.post("/api/workers", json=WORKER).json()["id"]
+    row = imported(admin, written(tmp_path, "a.etrec", 8), sid, wid)
+    stored = Path(app.state.settings.recordings_dir) / f"{row['file_sha256']}.etrec"
+    for mode in ("pseudonymise", "delete"):
+        plan = admin.get(f"/api/workers/{wid}/erasure").json()
+        body = {"mode": mode, "version": plan["version"], "token": plan["token"]}
+        r = admin.post(f"/api/workers/{wid}/erasure", json=body)
+        assert r.status_code == 200, r.text
+        if mode == "pseudonymise":
+            assert stored.is_file()
+            again = admin.post(
+                f"/api/workers/{wid}/erasure", json=body | {"version": plan["version"] + 1}
+            )
+            assert again.status_code == 409  # pseudonymised once is enough
+            page = admin.get(f"/workers/{wid}/erase").text
+            assert 'id="mode-pseudonymise"' not in page and 'id="mode-delete"' in page
+    assert r.json()["worker_deleted"] and not stored.exists()
+    assert admin.get(f"/api/workers/{wid}").status_code == 404

@@ -34,7 +34,9 @@ class AnthropometryIn(Input):
 
     population: str = Field(description="the design population, e.g. bodyspace-gb")
     basis: Basis = Field(description="percentile: read from the table; measured: by tape")
-    percentile: int | None = Field(default=None, description="basis percentile: e.g. 5, 50, 95")
+    percentile: int | None = Field(
+        default=None, ge=1, le=99, description="basis percentile: e.g. 5, 50, 95"
+    )
     shoulder_height_mm: int | None = Field(default=None, ge=1000, le=1800)
     forward_grip_reach_mm: int | None = Field(default=None, ge=500, le=1000)
     vertical_grip_reach_mm: int | None = Field(default=None, ge=1500, le=2500)

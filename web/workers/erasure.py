@@ -1,7 +1,8 @@
 """Erasing a worker's personal data: pseudonymised or deleted, as the user chooses.
 
 What happens is first shown (:func:`plan`: how many sessions, recordings, analyses and sheets)
-and done only for the plan that was shown (its ``token``; anything added since is a 409).
+and done only for the plan that was shown (its ``token``; anything added since is a 409). A
+pseudonymised worker can later be deleted; a deleted one is erased for good.
 
 * **Pseudonymise**: the worker's code becomes a fresh random pseudonym (``erased-…``) that
   nothing links to the person; notes and the sessions' free text (file names, notes) are
@@ -196,7 +197,7 @@ def erase(
 ) -> Result:
     """Erase ``worker`` as ``mode`` says, if ``token`` is still the current :func:`plan`'s
     (409 otherwise, or when the worker was erased already); audited in one transaction."""
-    if worker.erasure:
+    if worker.erasure == ERASURE["delete"] or (worker.erasure and mode == "pseudonymise"):
         raise Conflict(f"worker {worker.code} was erased already ({worker.erasure})")
     now_plan = plan(session, worker)
     if token != now_plan.token or version != worker.version:

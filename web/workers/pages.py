@@ -260,7 +260,7 @@ def worker_erase_review(
     request: Request, worker: WorkerDep, session: SessionDep, user: AdminUser
 ) -> Response:
     """The confirmation step: what erasing will do, both ways, before anything happens."""
-    if worker.erasure:
+    if worker.erasure == erasure.ERASURE["delete"]:
         return redirect(f"/workers/{worker.id}")
     return render(request, "workers/erase.html", _erase_context(session, worker, {}))
 

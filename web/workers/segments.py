@@ -56,6 +56,8 @@ def measure(
 ) -> Worker:
     """Measure ``worker``'s segment lengths from their session ``session_id`` and store them
     (422 for a session of someone else or none, 409 for an old ``version`` or no bone seen)."""
+    if worker.erasure:
+        raise Conflict(f"worker {worker.code} was erased: the record takes no measurements")
     row = session.get(RecordingSession, session_id)
     if row is None:
         raise _bad(f"no session with id {session_id}")
