@@ -5,9 +5,10 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from web.schemas import MAX_ID, Input, Output, RoundTrip, Versioned
+from web.workers.anthropometry import AnthropometryIn, check_against
 
 Sex = Literal["female", "male"]
 
@@ -23,6 +24,15 @@ class WorkerIn(Input):
     mass_kg: float = Field(ge=30, le=250, description="body mass, kg")
     sex: Sex = Field(description="for the methods' force limits (EAWS, NIOSH)")
     notes: str = Field(default="", max_length=10_000)
+    #: Percentile of a named population, or measured dimensions (``None``: not entered).
+    anthropometry: AnthropometryIn | None = None
+
+    @model_validator(mode="after")
+    def _anthropometry_fits(self) -> WorkerIn:
+        errors = check_against(self.anthropometry, self.sex, self.stature_mm)
+        if errors:
+            raise ValueError("; ".join(errors.values()))
+        return self
 
 
 class WorkerUpdate(WorkerIn, Versioned, RoundTrip):
@@ -34,12 +44,25 @@ class WorkerUpdate(WorkerIn, Versioned, RoundTrip):
         "segments_measured_at",
         "segments_session_id",
         "segment_stats",
+        "erasure",
+        "erased_at",
     }
 
 
-class WorkerPublic(WorkerIn, Output):
+class WorkerPublic(Output):
     id: int
     version: int
+    code: str
+    #: ``None`` only for a worker erased with ``delete`` (kept as the pseudonym of signed-off
+    #: sheets).
+    stature_mm: int | None
+    mass_kg: float | None
+    sex: Sex | None
+    notes: str
+    anthropometry: dict[str, Any] | None
+    #: ``""``, or ``"pseudonymised"`` / ``"deleted"`` with the time it was erased.
+    erasure: str
+    erased_at: datetime | None
     #: Measured from tracking on request; ``None`` until then.
     segment_lengths_m: dict[str, float] | None
     segments_measured_at: datetime | None
@@ -55,3 +78,45 @@ class SegmentMeasure(Input, Versioned):
     """Measure the segment lengths from one of the worker's sessions."""
 
     session_id: int = Field(ge=1, le=MAX_ID, description="a session of this worker")
+
+
+class ErasurePlanPublic(Output):
+    """What erasing the worker would touch; ``token`` confirms this plan in the erasure."""
+
+    worker_id: int
+    version: int
+    token: str
+    sessions: list[int]
+    #: Recording files removed when deleting (those another worker's session holds stay).
+    recordings: int
+    shared_recordings: int
+    analyses: int
+    drafts: list[int]
+    #: Signed-off sheets: kept as documents of record under the pseudonym, in either mode.
+    finals: list[int]
+    #: Sessions kept (without their recording) because a signed-off sheet stands on them.
+    anchored: list[int]
+
+
+class ErasureIn(Input, Versioned):
+    mode: Literal["pseudonymise", "delete"] = Field(
+        description="pseudonymise: a new code, free text cleared, data kept; delete: sessions, "
+        "recordings, analyses, draft sheets and body facts deleted"
+    )
+    token: str = Field(
+        min_length=1, max_length=64, description="the reviewed plan's token (GET .../erasure)"
+    )
+
+
+class ErasurePublic(Output):
+    mode: str
+    pseudonym: str
+    sessions_deleted: int
+    sessions_kept: int
+    recordings_deleted: int
+    analyses_deleted: int
+    drafts_deleted: int
+    finals_kept: int
+    worker_deleted: bool
+    files_left: list[str]
+    summary: str
