@@ -27,6 +27,8 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, RedirectResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.middleware.body_limit import MAX_BODY_SIZE_SCOPE_KEY
+from starlette.routing import Match, Router
+from starlette.types import Scope
 
 
 class AppError(Exception):
@@ -112,11 +114,33 @@ def install_error_handlers(app: FastAPI) -> None:
         response = render_error(request, exc.status_code, message)
         # 405 carries ``Allow``, 401 ``WWW-Authenticate``: kept (RFC 9110).
         response.headers.update(exc.headers or {})
+        if exc.status_code == 405:
+            allowed = allowed_methods(request.app.router, request.scope)
+            response.headers["Allow"] = ", ".join(allowed)
         return response
 
     app.add_exception_handler(AppError, on_app_error)
     app.add_exception_handler(RequestValidationError, on_validation_error)
     app.add_exception_handler(StarletteHTTPException, on_http_error)
+
+
+#: The methods ``Allow`` may list (RFC 9110's, less CONNECT and TRACE, which no route takes).
+METHODS = ("DELETE", "GET", "HEAD", "OPTIONS", "PATCH", "POST", "PUT")
+
+
+def allowed_methods(router: Router, scope: Scope) -> list[str]:
+    """Every method some route of ``router`` answers at the scope's path, sorted.
+
+    Starlette's router answers 405 with the methods of the first route whose path matches,
+    but a path is often served by several routes (``GET`` and ``PUT`` of one resource are
+    two endpoints); ``Allow`` must list them all (RFC 9110, section 15.5.6). Each method is
+    asked of the routes as they match requests (included routers and mounts alike)."""
+    probe = {"type": "http", "path": scope["path"], "root_path": scope.get("root_path", "")}
+    return [
+        method
+        for method in METHODS
+        if any(r.matches({**probe, "method": method})[0] is Match.FULL for r in router.routes)
+    ]
 
 
 def render_error(

@@ -98,5 +98,26 @@ def test_every_time_the_api_returns_carries_its_offset(
 
 def test_a_method_not_allowed_names_the_allowed_ones(expert: TestClient) -> None:
     r = expert.patch("/api/stations/1")
-    assert r.status_code == 405 and "GET" in r.headers["allow"].split(", ")
+    assert r.status_code == 405
+    assert r.headers["allow"].split(", ") == ["DELETE", "GET", "PUT"]
     assert r.json()["ok"] is False and r.json()["status"] == 405
+
+
+def test_every_405_of_the_api_allows_what_the_schema_declares(expert: TestClient) -> None:
+    """For every path of the OpenAPI schema, a method it lacks is a 405 whose ``Allow`` is
+    every method the schema declares for that path (several routes share most paths)."""
+    verbs = ("get", "put", "post", "delete", "patch")
+    paths = expert.get("/api/openapi.json").json()["paths"]
+    shared = 0
+    for template, operations in paths.items():
+        declared = sorted(m.upper() for m in operations if m in verbs)
+        shared += len(declared) > 1
+        missing = next(m for m in reversed(verbs) if m not in operations)
+        url = re.sub(r"\{[^}]+\}", "1", template)
+        r = expert.request(missing.upper(), url)
+        assert r.status_code == 405, (missing, url, r.status_code)
+        assert r.headers["allow"].split(", ") == declared, (url, r.headers["allow"])
+    assert shared >= 5  # the case that was wrong: several routes on one path
+    # A page path too (GET shows the form, POST sends it).
+    r = expert.put("/sessions")
+    assert r.status_code == 405 and r.headers["allow"].split(", ") == ["GET", "POST"]

@@ -218,3 +218,26 @@ def test_a_camera_that_moved_is_reported(rig: tuple[Recording, list[str]], tmp_p
     ):
         eventually(lambda: c.get("fusion/status").json()["fused_frames"] > 150, "150 fused frames")
         assert c.get("fusion/status").json()["camera_moved"] == []
+
+
+def test_every_405_of_the_fusion_service_allows_what_its_schema_declares() -> None:
+    """The fusion service is a sensor service plus its own routes: for every path of its
+    OpenAPI schema, a method it lacks is a 405 whose ``Allow`` is every declared method."""
+    import re
+
+    from fastapi.testclient import TestClient
+
+    from tracking.services.fusion_service import create_fusion_app
+
+    verbs = ("get", "put", "post", "delete", "patch")
+    # Not started (no lifespan): routing alone answers a 405.
+    client = TestClient(create_fusion_app(["http://127.0.0.1:9/"]))
+    paths = client.get("/openapi.json").json()["paths"]
+    assert len(paths) >= 15
+    for template, operations in paths.items():
+        declared = sorted(m.upper() for m in operations if m in verbs)
+        missing = next(m for m in reversed(verbs) if m not in operations)
+        url = re.sub(r"\{[^}]+\}", "1", template)
+        r = client.request(missing.upper(), url)
+        assert r.status_code == 405, (missing, url, r.status_code)
+        assert r.headers["allow"].split(", ") == declared, (url, r.headers["allow"])
