@@ -11,6 +11,7 @@ from sqlmodel import Session
 from web.auth.models import Role, User
 from web.auth.security import same_token
 from web.auth.service import Login, find_login, renew_login
+from web.body_limit import UPLOAD_ROUTES
 from web.db import open_session
 from web.errors import Forbidden, NotAuthenticated
 from web.settings import Settings
@@ -79,6 +80,12 @@ async def check_csrf(request: Request, login: CurrentLogin) -> None:
     if token is None and request.headers.get("content-type", "").startswith(
         ("application/x-www-form-urlencoded", "multipart/form-data")
     ):
+        streamed = (request.method, request.scope["path"]) in UPLOAD_ROUTES
+        if streamed and request.headers["content-type"].startswith("multipart/form-data"):
+            # An import is streamed, not parsed here (that would spool it whole): its
+            # stream checks the form's token before any of the file is written.
+            request.state.csrf_in_stream = login.login.csrf_token
+            return
         value = (await request.form()).get(CSRF_FIELD)
         token = value if isinstance(value, str) else None
     if not same_token(token, login.login.csrf_token):

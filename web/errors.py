@@ -7,6 +7,7 @@
     ├── Forbidden (403)          logged in, but the role or the CSRF token does not allow it
     ├── NotFound (404)
     ├── Conflict (409)           an edit from an old version, or a final sheet
+    ├── TooLarge (413)           an upload past its limit (refused while it arrives)
     ├── Invalid (422)            input that fails validation; ``errors`` says what and where
     └── TooManyAttempts (429)    failed logins: wait (``Retry-After``) or ask an admin
                                  (``web.auth.throttle``)
@@ -57,6 +58,10 @@ class NotFound(AppError):
 
 class Conflict(AppError):
     status = 409
+
+
+class TooLarge(AppError):
+    status = 413
 
 
 class Invalid(AppError):

@@ -1,6 +1,8 @@
-"""Uploads are refused as soon as they pass the limit: against a real server on loopback, a
-body streamed in chunks (no Content-Length) is answered 413 before it is all sent, and a
-declared Content-Length over the limit before any of it is sent."""
+"""Uploads are streamed to their place and refused as soon as they pass the limit: against a
+real server on loopback, the file of an unfinished upload is already being written in the
+recordings folder (not spooled elsewhere first), a body streamed in chunks (no
+Content-Length) is answered 413 before it is all sent, a declared Content-Length over the
+limit before any of it is sent, and a refused upload loses nothing already stored."""
 
 from __future__ import annotations
 
@@ -12,7 +14,10 @@ import httpx
 import pytest
 from fastapi import FastAPI
 
-from tests.web.conftest import PASSWORD, STATION, WORKER, add_user
+from tests.waiting import eventually
+from tests.web.conftest import PASSWORD, STATION, WORKER, add_user, make_recording
+from tests.web.test_sessions_assessments import upload
+from tracking.recording import write_recording
 from tracking.services.server import BackgroundServer
 from web.app import create_app
 from web.settings import Settings
@@ -43,6 +48,41 @@ def read_head(sock: socket.socket) -> bytes:
     return answer
 
 
+def start_upload(
+    c: httpx.Client, path: str, fields: dict[str, str], *, csrf_header: bool = True
+) -> socket.socket:
+    """A raw chunked multipart upload to ``path``: its headers and ``fields`` sent, then the
+    file part's headers; the caller sends the file's chunks (:func:`send_chunk`)."""
+    cookie = "; ".join(f"{k}={v}" for k, v in c.cookies.items())
+    head = "".join(
+        f'--b\r\nContent-Disposition: form-data; name="{k}"\r\n\r\n{v}\r\n'
+        for k, v in fields.items()
+    )
+    head += (
+        '--b\r\nContent-Disposition: form-data; name="file"; filename="big.etrec"\r\n'
+        "Content-Type: application/octet-stream\r\n\r\n"
+    )
+    csrf = f"X-CSRF-Token: {c.headers['x-csrf-token']}\r\n" if csrf_header else ""
+    host, port = c.base_url.host, c.base_url.port
+    assert port is not None
+    sock = socket.create_connection((host, port), timeout=60)
+    sock.sendall(
+        f"POST {path} HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n".encode()
+        + b"Content-Type: multipart/form-data; boundary=b\r\n"
+        + f"Cookie: {cookie}\r\n{csrf}\r\n".encode()
+    )
+    send_chunk(sock, head.encode())
+    return sock
+
+
+def send_chunk(sock: socket.socket, data: bytes) -> None:
+    sock.sendall(b"%x\r\n%s\r\n" % (len(data), data))
+
+
+def partial_uploads(app: FastAPI) -> list[Path]:
+    return sorted(app.state.settings.recordings_dir.glob(".upload-*"))
+
+
 def test_a_streamed_upload_is_answered_413_before_it_is_all_sent(
     served: tuple[FastAPI, httpx.Client],
 ) -> None:
@@ -51,29 +91,95 @@ def test_a_streamed_upload_is_answered_413_before_it_is_all_sent(
     app, c = served
     sid = c.post("/api/stations", json=STATION).json()["id"]
     wid = c.post("/api/workers", json=WORKER).json()["id"]
-    cookie = "; ".join(f"{k}={v}" for k, v in c.cookies.items())
-    head = (
-        '--b\r\nContent-Disposition: form-data; name="station_id"\r\n\r\n'
-        f'{sid}\r\n--b\r\nContent-Disposition: form-data; name="worker_id"\r\n\r\n{wid}\r\n'
-        '--b\r\nContent-Disposition: form-data; name="file"; filename="big.etrec"\r\n'
-        "Content-Type: application/octet-stream\r\n\r\n"
-    ).encode()
-    host, port = c.base_url.host, c.base_url.port
-    assert port is not None
-    with socket.create_connection((host, port), timeout=60) as sock:
-        sock.sendall(
-            b"POST /api/sessions HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n"
-            b"Content-Type: multipart/form-data; boundary=b\r\n"
-            + f"Cookie: {cookie}\r\nX-CSRF-Token: {c.headers['x-csrf-token']}\r\n\r\n".encode()
-        )
-        sock.sendall(b"%x\r\n%s\r\n" % (len(head), head))
+    with start_upload(c, "/api/sessions", {"station_id": sid, "worker_id": wid}) as sock:
         for _ in range(3):
-            sock.sendall(b"%x\r\n%s\r\n" % (MiB, b"\0" * MiB))
+            send_chunk(sock, b"\0" * MiB)
         answer = read_head(sock)  # the upload is unfinished: no terminating chunk was sent
     assert answer.startswith(b"HTTP/1.1 413"), answer[:300]
-    assert b"larger than its limit of 2 MiB" in answer
+    assert b"larger than the import limit of 1 MiB" in answer
     assert c.get("/api/sessions").json()["count"] == 0
     assert not any(app.state.settings.recordings_dir.iterdir())
+
+
+@pytest.mark.parametrize("path", ["/api/sessions", "/sessions"])
+def test_an_upload_is_written_in_place_as_it_arrives_and_a_refusal_loses_nothing(
+    served: tuple[FastAPI, httpx.Client], tmp_path: Path, path: str
+) -> None:
+    """A session is imported; a second upload (the API's, and the page's form with its CSRF
+    field) sends half a MiB and waits: its bytes are already in a file of the recordings
+    folder, hashed and written as they come (nothing holds the upload whole elsewhere). Past
+    the 1 MiB limit it is answered 413 while still unfinished; its partial file is gone and
+    the first session, its row and its file, are as they were."""
+    app, c = served
+    sid = c.post("/api/stations", json=STATION).json()["id"]
+    wid = c.post("/api/workers", json=WORKER).json()["id"]
+    small = tmp_path / "walk.etrec"
+    write_recording(small, make_recording())
+    first = upload(c, small, sid, wid)
+    assert first.status_code == 201, first.text  # type: ignore[attr-defined]
+    stored = sorted(p for p in app.state.settings.recordings_dir.rglob("*") if p.is_file())
+    before = {p: p.read_bytes() for p in stored}
+    fields = {"station_id": str(sid), "worker_id": str(wid)}
+    if path == "/sessions":  # the page's form: the token is a field, before the file
+        fields = {"csrf_token": c.headers["x-csrf-token"], **fields}
+    with start_upload(c, path, fields, csrf_header=path.startswith("/api")) as sock:
+        send_chunk(sock, b"\1" * (MiB // 2))
+        eventually(
+            lambda: any(p.stat().st_size >= MiB // 4 for p in partial_uploads(app)),
+            "the unfinished upload's bytes in a file of the recordings folder",
+        )
+        send_chunk(sock, b"\1" * MiB)
+        answer = read_head(sock)
+    assert answer.startswith(b"HTTP/1.1 413"), answer[:300]
+    assert b"larger than the import limit of 1 MiB" in answer
+    assert partial_uploads(app) == []
+    assert {p: p.read_bytes() for p in before} == before
+    assert sorted(p for p in app.state.settings.recordings_dir.rglob("*") if p.is_file()) == stored
+    listed = c.get("/api/sessions").json()
+    assert listed["count"] == 1 and listed["data"][0]["id"] == first.json()["id"]  # type: ignore[attr-defined]
+
+
+def test_a_page_upload_without_its_csrf_field_is_refused_before_its_file_is_written(
+    served: tuple[FastAPI, httpx.Client],
+) -> None:
+    """The page's form without the header: its CSRF field must come before the file; a
+    form with a wrong one, or with none, is a 403 and no file is begun."""
+    app, c = served
+    sid = c.post("/api/stations", json=STATION).json()["id"]
+    wid = c.post("/api/workers", json=WORKER).json()["id"]
+    for fields in (
+        {"station_id": str(sid), "worker_id": str(wid)},
+        {"csrf_token": "forged", "station_id": str(sid)},
+    ):
+        with start_upload(c, "/sessions", fields, csrf_header=False) as sock:
+            send_chunk(sock, b"\1" * 1000)
+            answer = read_head(sock)
+        assert answer.startswith(b"HTTP/1.1 403"), answer[:300]
+        assert b"CSRF" in answer
+        assert partial_uploads(app) == []
+    assert c.get("/api/sessions").json()["count"] == 0
+
+
+def test_the_page_imports_a_recording_streamed_with_its_csrf_field(
+    served: tuple[FastAPI, httpx.Client], tmp_path: Path
+) -> None:
+    """The page's form as a browser sends it (token field first, no header) is imported."""
+    app, c = served
+    sid = c.post("/api/stations", json=STATION).json()["id"]
+    wid = c.post("/api/workers", json=WORKER).json()["id"]
+    small = tmp_path / "walk.etrec"
+    write_recording(small, make_recording())
+    token = c.headers.pop("x-csrf-token")
+    r = c.post(
+        "/sessions",
+        data={"csrf_token": token, "station_id": str(sid), "worker_id": str(wid), "notes": "a"},
+        files={"file": ("walk.etrec", small.read_bytes(), "application/octet-stream")},
+    )
+    c.headers["x-csrf-token"] = token
+    assert r.status_code == 303, r.text
+    listed = c.get("/api/sessions").json()
+    assert listed["count"] == 1 and listed["data"][0]["original_filename"] == "walk.etrec"
+    assert partial_uploads(app) == []
 
 
 def test_a_declared_oversize_is_refused_before_reading() -> None:

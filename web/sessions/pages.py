@@ -7,7 +7,7 @@ from typing import Any
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, Response
 from sqlmodel import Session, select
-from starlette.datastructures import UploadFile
+from starlette.datastructures import FormData
 
 from tracking.recording import read_recording
 from web.analysis import service as analysis_views
@@ -21,6 +21,7 @@ from web.sessions import playback, service
 from web.sessions.models import RecordingSession
 from web.sessions.router import SessionRowDep
 from web.sessions.schemas import TaskMarksUpdate
+from web.sessions.upload import stream_form
 from web.settings import Settings
 from web.stations.models import Station
 from web.stations.service import list_stations, station_heading
@@ -78,20 +79,24 @@ def session_new(request: Request, session: SessionDep) -> Response:
 async def session_import(
     request: Request, session: SessionDep, settings: SettingsDep, user: CurrentUser
 ) -> Response:
-    form = await request.form()
-    values = form_fields(form)
-    upload = form.get("file")
+    # Streamed to its place as it arrives (never spooled whole); a refusal while it arrives
+    # (too large, not a form, a wrong CSRF token) is the error page.
+    form = await stream_form(
+        request, settings.recordings_dir, max_file_bytes=settings.upload_max_mb << 20
+    )
+    values = form_fields(FormData(form.fields))
+    received = form.file
 
     def action() -> str:
-        if not isinstance(upload, UploadFile) or not upload.filename:
+        if received is None or not received.filename:
             raise Invalid("choose a recording file", errors=[{"loc": "file", "msg": "no file"}])
         row = service.import_recording(
             session,
             settings,
             station_id=_id(values, "station_id", "station"),
             worker_id=_id(values, "worker_id", "worker"),
-            filename=upload.filename,
-            upload=upload.file,
+            filename=received.filename,
+            upload=received,
             notes=values.get("notes", ""),
             user=user,
         )
@@ -100,7 +105,8 @@ async def session_import(
     try:
         return submit(request, "sessions/new.html", _form(session, values), action)
     finally:
-        await form.close()
+        if received is not None:
+            received.path.unlink(missing_ok=True)
 
 
 @pages.get("/sessions/{session_id}", response_class=HTMLResponse)

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Depends, File, Form, Path, Query, Request, UploadFile
+from fastapi import APIRouter, Depends, Path, Query, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from starlette.concurrency import run_in_threadpool
 
 from tracking.recording import read_recording
 from web.analysis import service as views
@@ -13,12 +16,13 @@ from web.analysis.drawn import analysis_for_view
 from web.analysis.models import SessionAnalysis
 from web.analysis.service import get_analysis
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
-from web.errors import NotFound
+from web.errors import Invalid, NotFound
 from web.etags import revalidated
 from web.schemas import MAX_ID, Page, PathId
 from web.sessions import playback, service
 from web.sessions.models import RecordingSession
 from web.sessions.schemas import AnalysisPublic, SessionPublic, TaskMarksUpdate
+from web.sessions.upload import stream_form
 
 router = APIRouter(prefix="/api/sessions", tags=["sessions"], dependencies=LOGGED_IN)
 
@@ -41,30 +45,75 @@ async def list_sessions(
     return Page(data=[SessionPublic.model_validate(r) for r in rows], count=total)
 
 
-@router.post("", response_model=SessionPublic, status_code=201)
-def import_session(
-    session: SessionDep,
-    settings: SettingsDep,
-    user: CurrentUser,
-    station_id: Annotated[int, Form(ge=1, le=MAX_ID)],
-    worker_id: Annotated[int, Form(ge=1, le=MAX_ID)],
-    file: Annotated[UploadFile, File(description="an .etrec recording")],
-    notes: Annotated[str, Form(max_length=10_000)] = "",
-) -> RecordingSession:
-    """Import a recording; a damaged or unreadable file is a 422 and stores nothing."""
+class ImportFields(BaseModel):
+    """The import form's fields beside its ``file`` (multipart/form-data)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    station_id: int = Field(ge=1, le=MAX_ID)
+    worker_id: int = Field(ge=1, le=MAX_ID)
+    notes: str = Field(default="", max_length=10_000)
+
+
+def _import_body() -> dict[str, Any]:
+    """The OpenAPI request body of an import (read by :func:`stream_form`, not by FastAPI)."""
+    schema = ImportFields.model_json_schema()
+    schema["properties"]["file"] = {
+        "type": "string",
+        "format": "binary",
+        "description": "an .etrec recording",
+    }
+    schema["required"] = [*schema.get("required", []), "file"]
+    schema["additionalProperties"] = False
+    return {
+        "requestBody": {
+            "required": True,
+            "content": {"multipart/form-data": {"schema": schema}},
+        }
+    }
+
+
+def import_fields(values: dict[str, str]) -> ImportFields:
+    """The form's fields checked like a body (a 422 in the app's error shape)."""
     try:
-        return service.import_recording(
+        return ImportFields.model_validate({k: v for k, v in values.items() if k != "csrf_token"})
+    except ValidationError as exc:
+        raise RequestValidationError(
+            [{**e, "loc": ("body", *e["loc"])} for e in exc.errors()]
+        ) from None
+
+
+@router.post("", response_model=SessionPublic, status_code=201, openapi_extra=_import_body())
+async def import_session(
+    request: Request, session: SessionDep, settings: SettingsDep, user: CurrentUser
+) -> RecordingSession:
+    """Import a recording; a damaged or unreadable file is a 422 and stores nothing. The file
+    is streamed to its place as it arrives and refused (413) once past the import limit."""
+    form = await stream_form(
+        request, settings.recordings_dir, max_file_bytes=settings.upload_max_mb << 20
+    )
+    received = form.file
+    try:
+        if received is None:
+            raise Invalid(
+                "no recording: send it as the form's 'file'",
+                errors=[{"loc": "body.file", "msg": "Field required"}],
+            )
+        fields = import_fields(form.fields)
+        return await run_in_threadpool(
+            service.import_recording,
             session,
             settings,
-            station_id=station_id,
-            worker_id=worker_id,
-            filename=file.filename or "upload.etrec",
-            upload=file.file,
-            notes=notes,
+            station_id=fields.station_id,
+            worker_id=fields.worker_id,
+            filename=received.filename or "upload.etrec",
+            upload=received,
+            notes=fields.notes,
             user=user,
         )
     finally:
-        file.file.close()
+        if received is not None:
+            received.path.unlink(missing_ok=True)
 
 
 @router.get("/{session_id}", response_model=SessionPublic)

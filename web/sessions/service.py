@@ -1,6 +1,7 @@
 """Importing a recording file as a session: all or nothing.
 
-The upload is written to a temporary file, read completely with
+The upload is written to a temporary file in the recordings folder as it arrives
+(:mod:`web.sessions.upload`), read completely with
 :func:`tracking.recording.read_recording`, and only then moved to
 ``<recordings dir>/<sha256>.etrec`` and entered in the database. A damaged or unreadable file
 (:class:`~tracking.errors.RecordingError`) is a 422 and leaves neither a file nor a row.
@@ -27,10 +28,11 @@ from web.analysis.engine import tracked_share
 from web.analysis.models import SessionAnalysis
 from web.assessments.models import Assessment, Status
 from web.auth.models import User
-from web.errors import Conflict, Invalid
+from web.errors import Conflict, Invalid, TooLarge
 from web.rig import service as rig_service
 from web.sessions.models import RecordingSession
 from web.sessions.schemas import TaskMarksUpdate
+from web.sessions.upload import ReceivedFile
 from web.settings import Settings
 from web.stations.models import Station
 from web.workers.models import Worker
@@ -89,7 +91,7 @@ def _receive(upload: IO[bytes], folder: Path, limit: int) -> tuple[Path, str, in
             while chunk := upload.read(_CHUNK):
                 size += len(chunk)
                 if size > limit:
-                    raise Invalid(
+                    raise TooLarge(
                         f"the file is larger than the import limit of {limit >> 20} MiB",
                         errors=[{"loc": "file", "msg": "too large"}],
                     )
@@ -119,12 +121,14 @@ def import_recording(
     station_id: int,
     worker_id: int,
     filename: str,
-    upload: IO[bytes],
+    upload: IO[bytes] | ReceivedFile,
     notes: str,
     user: User,
 ) -> RecordingSession:
     """Store the uploaded recording as a new session, or raise and store nothing; then analyse
-    it (an analysis that fails is stored as failed, the session stays)."""
+    it (an analysis that fails is stored as failed, the session stays). ``upload``: a file to
+    copy, or one already received (:func:`~web.sessions.upload.stream_form`), which is moved
+    into place or deleted."""
     row, recording = _store(
         session,
         settings,
@@ -256,19 +260,23 @@ def _store(
     station_id: int,
     worker_id: int,
     filename: str,
-    upload: IO[bytes],
+    upload: IO[bytes] | ReceivedFile,
     notes: str,
     user: User,
     source: str = "import",
     task_marks: list[dict[str, Any]] | None = None,
 ) -> tuple[RecordingSession, Recording]:
-    station, worker = _refers(session, station_id, worker_id)
     folder = settings.recordings_dir
-    folder.mkdir(parents=True, exist_ok=True)
-    tmp, sha, size = _receive(upload, folder, settings.upload_max_mb << 20)
+    if isinstance(upload, ReceivedFile):
+        tmp, sha, size = upload.path, upload.sha256, upload.size
+    else:
+        _refers(session, station_id, worker_id)  # before copying anything
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp, sha, size = _receive(upload, folder, settings.upload_max_mb << 20)
     final = folder / f"{sha}.etrec"
     created_file = False
     try:
+        station, worker = _refers(session, station_id, worker_id)
         if size == 0:
             raise Invalid("the file is empty", errors=[{"loc": "file", "msg": "empty file"}])
         recording = _read(tmp, filename)
