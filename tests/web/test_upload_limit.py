@@ -16,7 +16,6 @@ from fastapi import FastAPI
 
 from tests.waiting import eventually
 from tests.web.conftest import PASSWORD, STATION, WORKER, add_user, make_recording
-from tests.web.test_sessions_assessments import upload
 from tracking.recording import write_recording
 from tracking.services.server import BackgroundServer
 from web.app import create_app
@@ -38,14 +37,29 @@ def served(tmp_path: Path) -> Iterator[tuple[FastAPI, httpx.Client]]:
 
 
 def read_head(sock: socket.socket) -> bytes:
-    """The response's status line and headers (and whatever body came with them)."""
+    """The response's status line and headers, and its body when it has a Content-Length
+    (read to its end: the body may come in a later packet than the headers)."""
     answer = b""
     while b"\r\n\r\n" not in answer:
         data = sock.recv(65536)
         if not data:
-            break
+            return answer
         answer += data
-    return answer
+    head, _, body = answer.partition(b"\r\n\r\n")
+    length = next(
+        (
+            int(line.split(b":", 1)[1])
+            for line in head.split(b"\r\n")
+            if line.lower().startswith(b"content-length:")
+        ),
+        0,
+    )
+    while len(body) < length:
+        data = sock.recv(65536)
+        if not data:
+            break
+        body += data
+    return head + b"\r\n\r\n" + body
 
 
 def start_upload(
@@ -115,8 +129,12 @@ def test_an_upload_is_written_in_place_as_it_arrives_and_a_refusal_loses_nothing
     wid = c.post("/api/workers", json=WORKER).json()["id"]
     small = tmp_path / "walk.etrec"
     write_recording(small, make_recording())
-    first = upload(c, small, sid, wid)
-    assert first.status_code == 201, first.text  # type: ignore[attr-defined]
+    first = c.post(
+        "/api/sessions",
+        data={"station_id": str(sid), "worker_id": str(wid)},
+        files={"file": ("walk.etrec", small.read_bytes(), "application/octet-stream")},
+    )
+    assert first.status_code == 201, first.text
     stored = sorted(p for p in app.state.settings.recordings_dir.rglob("*") if p.is_file())
     before = {p: p.read_bytes() for p in stored}
     fields = {"station_id": str(sid), "worker_id": str(wid)}
@@ -136,7 +154,7 @@ def test_an_upload_is_written_in_place_as_it_arrives_and_a_refusal_loses_nothing
     assert {p: p.read_bytes() for p in before} == before
     assert sorted(p for p in app.state.settings.recordings_dir.rglob("*") if p.is_file()) == stored
     listed = c.get("/api/sessions").json()
-    assert listed["count"] == 1 and listed["data"][0]["id"] == first.json()["id"]  # type: ignore[attr-defined]
+    assert listed["count"] == 1 and listed["data"][0]["id"] == first.json()["id"]
 
 
 def test_a_page_upload_without_its_csrf_field_is_refused_before_its_file_is_written(

@@ -27,9 +27,11 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
+import sys
 import time
 from collections import deque
 from collections.abc import Callable
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
@@ -65,6 +67,8 @@ FUSION_INFO = SensorInfo(
 )
 #: Neck samples a pair needs in common before it counts as covered (about 3 s of walking).
 PAIR_SAMPLES_NEEDED = 90
+#: The interpreter's switch interval while the service fuses in its own thread (s).
+FUSE_SWITCH_S = 0.001
 
 
 @dataclass(frozen=True)
@@ -216,6 +220,10 @@ class FusionSource:
         self._timing: deque[tuple[int, int]] = deque(maxlen=300)
         #: Capture (on the reference clock) to arrival here, ns, of the last sensor frames.
         self._received_lag: deque[int] = deque(maxlen=600)
+        #: While the engine fuses in its thread (``_fusing``), frames arriving wait here: the
+        #: engine is only ever touched by one thread at a time.
+        self._fusing = False
+        self._deferred: list[tuple[Any, ...]] = []
         path = settings.extrinsics_path
         if path is not None and path.exists():
             from tracking.registration.extrinsics import load_extrinsics
@@ -286,7 +294,7 @@ class FusionSource:
         engine, pacer = self.engine, self.pacer
         if engine is not None and pacer is not None:
             # Arrays straight into the engine: no Body per body on the way.
-            engine.push_arrays(
+            pushed = (
                 sensor_id,
                 frame.frame_number,
                 t_ref,
@@ -296,6 +304,11 @@ class FusionSource:
                 frame.orientations,
                 frame.confidence,
             )
+            if self._fusing:
+                # The engine is fusing in its thread: it takes the frame once it is done.
+                self._deferred.append(pushed)
+            else:
+                engine.push_arrays(*pushed)
             if sensor_id in engine.sensor_ids:
                 pacer.observe(sensor_id, t_ref - engine.config.align.latency_ns)
             self._arrived.set()
@@ -308,20 +321,45 @@ class FusionSource:
             for exporter in exporters:
                 exporter.publish(frame)
 
+        # The fusion step runs in a thread of its own, the event loop only receives, paces and
+        # serves: a frame arriving while the engine fuses is read at once, not after the step.
+        # The engine is Python over small arrays and holds the GIL most of the time, so the
+        # interpreter's switch interval (5 ms by default) bounds how long the loop waits for
+        # it: 1 ms keeps that wait well under a frame's transport.
+        switch = sys.getswitchinterval()
+        sys.setswitchinterval(min(switch, FUSE_SWITCH_S))
+        fuser = ThreadPoolExecutor(max_workers=1, thread_name_prefix="fusion-step")
         async with self._client_factory() as client:
             client.headers.update(auth_header(self.settings.sensor_token))
             self.poller = SensorPoller(self.sensor_urls, self._on_frame, client=client)
             poll = asyncio.create_task(self.poller.run())
             try:
-                await self._fuse_loop(publish)
+                await self._fuse_loop(publish, fuser)
             finally:
                 poll.cancel()
                 with contextlib.suppress(asyncio.CancelledError):
                     await poll
                 for exporter in exporters:
                     exporter.close()
+                fuser.shutdown(wait=False, cancel_futures=True)
+                sys.setswitchinterval(switch)
 
-    async def _fuse_loop(self, push: Callable[[SensorFrame], object]) -> None:
+    def _fuse_step(self, engine: FusionEngine, t: int) -> SensorFrame:
+        """Fuse instant ``t`` (in the fusion thread, while the loop defers new frames)."""
+        fused = engine.fuse(t)
+        self._watch(fused)
+        return fused.to_sensor_frame()
+
+    def _take_deferred(self) -> None:
+        """Push the frames that arrived during a fusion step into the engine (on the loop)."""
+        self._fusing = False
+        deferred, self._deferred = self._deferred, []
+        engine = self.engine
+        if engine is not None:
+            for pushed in deferred:
+                engine.push_arrays(*pushed)
+
+    async def _fuse_loop(self, push: Callable[[SensorFrame], object], fuser: Executor) -> None:
         # Each instant is fused the moment it is due (:mod:`~tracking.services.pacing`): when
         # the last live sensor's frame after it arrives, or when the delay has passed. A fixed
         # timer would add up to a period of latency on top of the delay.
@@ -337,9 +375,18 @@ class FusionSource:
                 continue
             start = time.time_ns()
             pacer.fused(t)
-            fused = engine.fuse(t)
-            self._watch(fused)
-            frame = fused.to_sensor_frame()
+            self._fusing = True
+            step = asyncio.get_running_loop().run_in_executor(fuser, self._fuse_step, engine, t)
+            try:
+                frame = await asyncio.shield(step)
+            except asyncio.CancelledError:
+                # Stopping: the step may still be running; the engine stays its until done.
+                step.add_done_callback(lambda _: self._take_deferred())
+                raise
+            except BaseException:
+                self._take_deferred()
+                raise
+            self._take_deferred()
             self.fused_frames += 1
             push(frame)
             for q in self._subscribers:
