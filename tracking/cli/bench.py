@@ -202,14 +202,20 @@ def services(
     seconds: Annotated[
         float, typer.Option(help="Seconds measured (half before the fault).")
     ] = 20.0,
+    fusion_step: Annotated[
+        str,
+        typer.Option(help="Where the fusion service fuses: 'thread' (default) or 'loop'."),
+    ] = "thread",
 ) -> None:
     """Sensor and fusion services as processes: latency, lost frames, CPU, recovery."""
     from rich.table import Table
 
     from tracking.services.bench import run, to_dict
 
-    result = run(sensors=sensors, seconds=seconds)
-    table = Table(title=f"services: {sensors} simulated sensors + fusion, {seconds:g} s")
+    result = run(sensors=sensors, seconds=seconds, fusion_step=fusion_step)
+    table = Table(
+        title=f"services: {sensors} simulated sensors + fusion ({fusion_step}), {seconds:g} s"
+    )
     table.add_column("figure")
     table.add_column("value", justify="right")
     for key, value in to_dict(result).items():

@@ -50,6 +50,8 @@ _CLK_TCK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 class ServicesResult:
     sensors: int
     seconds: float
+    #: Where the fusion service ran its fusion step: ``thread`` or ``loop``.
+    fusion_step: str
     latency_ms_p50: float
     latency_ms_p99: float
     sensor_latency_ms_p50: float
@@ -243,8 +245,13 @@ def _delivery(
     return got, pushed
 
 
-def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResult:
-    """Start the processes, measure, stop them."""
+def run(
+    sensors: int = 6, seconds: float = 20.0, seed: int = 1, fusion_step: str = "thread"
+) -> ServicesResult:
+    """Start the processes, measure, stop them; ``fusion_step``: where the fusion service
+    runs its fusion step (:attr:`~tracking.services.fusion_service.FusionSettings.fusion_step`)."""
+    if fusion_step not in ("thread", "loop"):
+        raise ValidationError(f"--fusion-step must be 'thread' or 'loop', got {fusion_step!r}")
     if not 2 <= sensors <= 12:
         raise ValidationError(f"--sensors must be 2 to 12, got {sensors}")
     if seconds < 6:
@@ -290,6 +297,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
             fport = _free_port()
             furl = f"http://127.0.0.1:{fport}/"
             args = ["fusion", "--port", str(fport), "--extrinsics", str(ext_path)]
+            args += ["--fusion-step", fusion_step]
             for u in urls.values():
                 args += ["--sensor", u]
             procs["fusion"] = _spawn(args, log)
@@ -377,6 +385,7 @@ def run(sensors: int = 6, seconds: float = 20.0, seed: int = 1) -> ServicesResul
     result = ServicesResult(
         sensors=sensors,
         seconds=seconds,
+        fusion_step=fusion_step,
         latency_ms_p50=float(np.percentile(lat, 50)),
         latency_ms_p99=float(np.percentile(lat, 99)),
         sensor_latency_ms_p50=float(np.percentile(base, 50)),

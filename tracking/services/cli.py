@@ -165,6 +165,13 @@ def fusion(
         Path | None, typer.Option(help="Station room frame TOML (the receiver's frame).")
     ] = None,
     up: Annotated[str | None, typer.Option(help="Receiver's up axis: z or y.")] = None,
+    fusion_step: Annotated[
+        str,
+        typer.Option(
+            help="Where the fusion step runs: 'thread' (its own; the event loop keeps "
+            "receiving) or 'loop' (on the event loop; for a machine far busier than its cores)."
+        ),
+    ] = "thread",
 ) -> None:
     """Run the fusion service: poll the sensors, register, fuse, serve like a sensor."""
     from tracking.export.options import ExportOptions
@@ -186,7 +193,11 @@ def fusion(
     app = create_fusion_app(
         sensors,
         FusionSettings(
-            extrinsics_path=extrinsics, rate_hz=rate, export=export, sensor_token=sensor_token
+            extrinsics_path=extrinsics,
+            rate_hz=rate,
+            export=export,
+            sensor_token=sensor_token,
+            fusion_step=fusion_step,
         ),
         ServiceSettings(token=token, open_read=not closed),
     )

@@ -31,7 +31,7 @@ import sys
 import time
 from collections import deque
 from collections.abc import Callable
-from concurrent.futures import Executor, ThreadPoolExecutor
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
@@ -43,7 +43,7 @@ from pydantic import BaseModel, Field
 
 from tracking.body import Joint, SensorFrame, TrackingState
 from tracking.conventions import NS_PER_S
-from tracking.errors import ErgotrackError
+from tracking.errors import ErgotrackError, ValidationError
 from tracking.export.options import ExportOptions, open_exporters
 from tracking.fusion.engine import FusedFrame, FusionConfig, FusionEngine
 from tracking.recording import Recording, SensorInfo, SensorStream
@@ -69,6 +69,8 @@ FUSION_INFO = SensorInfo(
 PAIR_SAMPLES_NEEDED = 90
 #: The interpreter's switch interval while the service fuses in its own thread (s).
 FUSE_SWITCH_S = 0.001
+#: Where the fusion step may run (:attr:`FusionSettings.fusion_step`).
+FUSION_STEPS = ("thread", "loop")
 
 
 @dataclass(frozen=True)
@@ -88,6 +90,17 @@ class FusionSettings:
     monitor_baseline_mm: float | None = None
     #: The bearer token sent to the sensor services (closed sensors need it).
     sensor_token: str | None = None
+    #: Where the fusion step runs: ``"thread"``, a thread of its own (the event loop keeps
+    #: receiving meanwhile), or ``"loop"``, on the event loop (no thread handing the GIL
+    #: back and forth: on a machine with far more runnable processes than cores each
+    #: hand-over waits for the scheduler).
+    fusion_step: str = "thread"
+
+    def __post_init__(self) -> None:
+        if self.fusion_step not in FUSION_STEPS:
+            raise ValidationError(
+                f"fusion_step must be one of {FUSION_STEPS}, got {self.fusion_step!r}"
+            )
 
 
 class _Capture:
@@ -188,6 +201,18 @@ class _Capture:
             sid: SensorStream.from_frames(sid, self.on_reference(sid)) for sid in self.frames
         }
         return Recording(sensors=sensors, streams=streams, meta={"source": "fusion service"})
+
+
+class _OnTheLoop(Executor):
+    """Runs the fusion step where it is submitted: on the event loop (``fusion_step="loop"``)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        done: Future[Any] = Future()
+        try:
+            done.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # handed to the awaiting loop, as a thread's would be
+            done.set_exception(exc)
+        return done
 
 
 class FusionSource:
@@ -327,8 +352,12 @@ class FusionSource:
         # interpreter's switch interval (5 ms by default) bounds how long the loop waits for
         # it: 1 ms keeps that wait well under a frame's transport.
         switch = sys.getswitchinterval()
-        sys.setswitchinterval(min(switch, FUSE_SWITCH_S))
-        fuser = ThreadPoolExecutor(max_workers=1, thread_name_prefix="fusion-step")
+        fuser: Executor
+        if self.settings.fusion_step == "thread":
+            sys.setswitchinterval(min(switch, FUSE_SWITCH_S))
+            fuser = ThreadPoolExecutor(max_workers=1, thread_name_prefix="fusion-step")
+        else:
+            fuser = _OnTheLoop()
         async with self._client_factory() as client:
             client.headers.update(auth_header(self.settings.sensor_token))
             self.poller = SensorPoller(self.sensor_urls, self._on_frame, client=client)

@@ -12,6 +12,7 @@ import pytest
 
 from tests.waiting import REQUEST_S, eventually
 from tracking.body import SensorFrame
+from tracking.errors import ValidationError
 from tracking.recording import Recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, load_extrinsics
 from tracking.services import frame_from_json, frame_from_turtle
@@ -46,15 +47,18 @@ def truth_extrinsics(rec: Recording) -> Extrinsics:
     )
 
 
+@pytest.mark.parametrize("fusion_step", ["thread", "loop"])
 def test_fusion_service_serves_fused_skeletons_like_a_sensor(
-    rig: tuple[Recording, list[str]], tmp_path: Path
+    rig: tuple[Recording, list[str]], tmp_path: Path, fusion_step: str
 ) -> None:
+    """Whether the fusion step runs in its own thread (frames arriving meanwhile are handed
+    to the engine after it) or on the event loop, the service fuses and serves the worker."""
     rec, urls = rig
     from tracking.registration.extrinsics import save_extrinsics
 
     path = tmp_path / "extrinsics.json"
     save_extrinsics(path, truth_extrinsics(rec))
-    app = create_fusion_app(urls, FusionSettings(extrinsics_path=path))
+    app = create_fusion_app(urls, FusionSettings(extrinsics_path=path, fusion_step=fusion_step))
     started_ns = time.time_ns()
     with BackgroundServer(app) as fusion, httpx.Client(base_url=fusion.url, timeout=REQUEST_S) as c:
         eventually(lambda: c.get("fusion/status").json()["fused_frames"] > 30, "30 fused frames")
@@ -241,3 +245,8 @@ def test_every_405_of_the_fusion_service_allows_what_its_schema_declares() -> No
         r = client.request(missing.upper(), url)
         assert r.status_code == 405, (missing, url, r.status_code)
         assert r.headers["allow"].split(", ") == declared, (url, r.headers["allow"])
+
+
+def test_an_unknown_fusion_step_is_refused() -> None:
+    with pytest.raises(ValidationError, match="fusion_step must be one of"):
+        FusionSettings(fusion_step="gpu")
