@@ -217,3 +217,38 @@ def test_a_declared_oversize_is_refused_before_reading() -> None:
             answer = read_head(sock)
     # Not logged in, and too large: the size is refused first, before any login check.
     assert answer.startswith(b"HTTP/1.1 413"), answer[:200]
+
+
+def test_a_body_that_is_not_a_multipart_form_is_a_422_and_stores_nothing(
+    served: tuple[FastAPI, httpx.Client],
+) -> None:
+    app, c = served
+    bad = {
+        "no boundary": ("multipart/form-data", b"--b\r\n"),
+        "not a form": ("application/json", b"{}"),
+        "garbage": ("multipart/form-data; boundary=b", b"not a multipart body at all"),
+        "a part without a name": (
+            "multipart/form-data; boundary=b",
+            b'--b\r\nContent-Disposition: form-data; filename="a.etrec"\r\n\r\nxx\r\n--b--\r\n',
+        ),
+        "cut off inside the file": (
+            "multipart/form-data; boundary=b",
+            b'--b\r\nContent-Disposition: form-data; name="file"; filename="a.etrec"\r\n\r\nxx',
+        ),
+        "two files": (
+            "multipart/form-data; boundary=b",
+            b'--b\r\nContent-Disposition: form-data; name="file"; filename="a.etrec"\r\n\r\nx\r\n'
+            b'--b\r\nContent-Disposition: form-data; name="file"; filename="b.etrec"\r\n\r\ny\r\n'
+            b"--b--\r\n",
+        ),
+        "no file": (
+            "multipart/form-data; boundary=b",
+            b'--b\r\nContent-Disposition: form-data; name="station_id"\r\n\r\n1\r\n--b--\r\n',
+        ),
+    }
+    for what, (ctype, body) in bad.items():
+        r = c.post("/api/sessions", content=body, headers={"content-type": ctype})
+        assert r.status_code == 422, (what, r.status_code, r.text)
+        assert r.json()["ok"] is False and r.json()["error"], what
+        assert partial_uploads(app) == [], what
+    assert c.get("/api/sessions").json()["count"] == 0
