@@ -27,9 +27,11 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
+import sys
 import time
 from collections import deque
 from collections.abc import Callable
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
@@ -41,7 +43,7 @@ from pydantic import BaseModel, Field
 
 from tracking.body import Joint, SensorFrame, TrackingState
 from tracking.conventions import NS_PER_S
-from tracking.errors import ErgotrackError
+from tracking.errors import ErgotrackError, ValidationError
 from tracking.export.options import ExportOptions, open_exporters
 from tracking.fusion.engine import FusedFrame, FusionConfig, FusionEngine
 from tracking.recording import Recording, SensorInfo, SensorStream
@@ -65,6 +67,10 @@ FUSION_INFO = SensorInfo(
 )
 #: Neck samples a pair needs in common before it counts as covered (about 3 s of walking).
 PAIR_SAMPLES_NEEDED = 90
+#: The interpreter's switch interval while the service fuses in its own thread (s).
+FUSE_SWITCH_S = 0.001
+#: Where the fusion step may run (:attr:`FusionSettings.fusion_step`).
+FUSION_STEPS = ("thread", "loop")
 
 
 @dataclass(frozen=True)
@@ -84,6 +90,17 @@ class FusionSettings:
     monitor_baseline_mm: float | None = None
     #: The bearer token sent to the sensor services (closed sensors need it).
     sensor_token: str | None = None
+    #: Where the fusion step runs: ``"thread"``, a thread of its own (the event loop keeps
+    #: receiving meanwhile), or ``"loop"``, on the event loop (no thread handing the GIL
+    #: back and forth: on a machine with far more runnable processes than cores each
+    #: hand-over waits for the scheduler).
+    fusion_step: str = "thread"
+
+    def __post_init__(self) -> None:
+        if self.fusion_step not in FUSION_STEPS:
+            raise ValidationError(
+                f"fusion_step must be one of {FUSION_STEPS}, got {self.fusion_step!r}"
+            )
 
 
 class _Capture:
@@ -186,6 +203,18 @@ class _Capture:
         return Recording(sensors=sensors, streams=streams, meta={"source": "fusion service"})
 
 
+class _OnTheLoop(Executor):
+    """Runs the fusion step where it is submitted: on the event loop (``fusion_step="loop"``)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        done: Future[Any] = Future()
+        try:
+            done.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # handed to the awaiting loop, as a thread's would be
+            done.set_exception(exc)
+        return done
+
+
 class FusionSource:
     """The fused skeletons as a frame source (see :mod:`~tracking.services.sources`)."""
 
@@ -216,6 +245,10 @@ class FusionSource:
         self._timing: deque[tuple[int, int]] = deque(maxlen=300)
         #: Capture (on the reference clock) to arrival here, ns, of the last sensor frames.
         self._received_lag: deque[int] = deque(maxlen=600)
+        #: While the engine fuses in its thread (``_fusing``), frames arriving wait here: the
+        #: engine is only ever touched by one thread at a time.
+        self._fusing = False
+        self._deferred: list[tuple[Any, ...]] = []
         path = settings.extrinsics_path
         if path is not None and path.exists():
             from tracking.registration.extrinsics import load_extrinsics
@@ -286,7 +319,7 @@ class FusionSource:
         engine, pacer = self.engine, self.pacer
         if engine is not None and pacer is not None:
             # Arrays straight into the engine: no Body per body on the way.
-            engine.push_arrays(
+            pushed = (
                 sensor_id,
                 frame.frame_number,
                 t_ref,
@@ -296,6 +329,11 @@ class FusionSource:
                 frame.orientations,
                 frame.confidence,
             )
+            if self._fusing:
+                # The engine is fusing in its thread: it takes the frame once it is done.
+                self._deferred.append(pushed)
+            else:
+                engine.push_arrays(*pushed)
             if sensor_id in engine.sensor_ids:
                 pacer.observe(sensor_id, t_ref - engine.config.align.latency_ns)
             self._arrived.set()
@@ -308,20 +346,49 @@ class FusionSource:
             for exporter in exporters:
                 exporter.publish(frame)
 
+        # The fusion step runs in a thread of its own, the event loop only receives, paces and
+        # serves: a frame arriving while the engine fuses is read at once, not after the step.
+        # The engine is Python over small arrays and holds the GIL most of the time, so the
+        # interpreter's switch interval (5 ms by default) bounds how long the loop waits for
+        # it: 1 ms keeps that wait well under a frame's transport.
+        switch = sys.getswitchinterval()
+        fuser: Executor
+        if self.settings.fusion_step == "thread":
+            sys.setswitchinterval(min(switch, FUSE_SWITCH_S))
+            fuser = ThreadPoolExecutor(max_workers=1, thread_name_prefix="fusion-step")
+        else:
+            fuser = _OnTheLoop()
         async with self._client_factory() as client:
             client.headers.update(auth_header(self.settings.sensor_token))
             self.poller = SensorPoller(self.sensor_urls, self._on_frame, client=client)
             poll = asyncio.create_task(self.poller.run())
             try:
-                await self._fuse_loop(publish)
+                await self._fuse_loop(publish, fuser)
             finally:
                 poll.cancel()
                 with contextlib.suppress(asyncio.CancelledError):
                     await poll
                 for exporter in exporters:
                     exporter.close()
+                fuser.shutdown(wait=False, cancel_futures=True)
+                sys.setswitchinterval(switch)
 
-    async def _fuse_loop(self, push: Callable[[SensorFrame], object]) -> None:
+    def _fuse_step(self, engine: FusionEngine, t: int) -> SensorFrame:
+        """Fuse instant ``t`` (in the fusion thread, while the loop defers new frames)."""
+        fused = engine.fuse(t)
+        self._watch(fused)
+        return fused.to_sensor_frame()
+
+    def _take_deferred(self) -> None:
+        """Push the frames that arrived during a fusion step into the engine (on the loop)."""
+        self._fusing = False
+        deferred, self._deferred = self._deferred, []
+        engine = self.engine
+        if engine is not None:
+            for pushed in deferred:
+                engine.push_arrays(*pushed)
+
+    async def _fuse_loop(self, push: Callable[[SensorFrame], object], fuser: Executor) -> None:
         # Each instant is fused the moment it is due (:mod:`~tracking.services.pacing`): when
         # the last live sensor's frame after it arrives, or when the delay has passed. A fixed
         # timer would add up to a period of latency on top of the delay.
@@ -337,9 +404,18 @@ class FusionSource:
                 continue
             start = time.time_ns()
             pacer.fused(t)
-            fused = engine.fuse(t)
-            self._watch(fused)
-            frame = fused.to_sensor_frame()
+            self._fusing = True
+            step = asyncio.get_running_loop().run_in_executor(fuser, self._fuse_step, engine, t)
+            try:
+                frame = await asyncio.shield(step)
+            except asyncio.CancelledError:
+                # Stopping: the step may still be running; the engine stays its until done.
+                step.add_done_callback(lambda _: self._take_deferred())
+                raise
+            except BaseException:
+                self._take_deferred()
+                raise
+            self._take_deferred()
             self.fused_frames += 1
             push(frame)
             for q in self._subscribers:

@@ -12,6 +12,7 @@ import pytest
 
 from tests.waiting import REQUEST_S, eventually
 from tracking.body import SensorFrame
+from tracking.errors import ValidationError
 from tracking.recording import Recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, load_extrinsics
 from tracking.services import frame_from_json, frame_from_turtle
@@ -46,15 +47,18 @@ def truth_extrinsics(rec: Recording) -> Extrinsics:
     )
 
 
+@pytest.mark.parametrize("fusion_step", ["thread", "loop"])
 def test_fusion_service_serves_fused_skeletons_like_a_sensor(
-    rig: tuple[Recording, list[str]], tmp_path: Path
+    rig: tuple[Recording, list[str]], tmp_path: Path, fusion_step: str
 ) -> None:
+    """Whether the fusion step runs in its own thread (frames arriving meanwhile are handed
+    to the engine after it) or on the event loop, the service fuses and serves the worker."""
     rec, urls = rig
     from tracking.registration.extrinsics import save_extrinsics
 
     path = tmp_path / "extrinsics.json"
     save_extrinsics(path, truth_extrinsics(rec))
-    app = create_fusion_app(urls, FusionSettings(extrinsics_path=path))
+    app = create_fusion_app(urls, FusionSettings(extrinsics_path=path, fusion_step=fusion_step))
     started_ns = time.time_ns()
     with BackgroundServer(app) as fusion, httpx.Client(base_url=fusion.url, timeout=REQUEST_S) as c:
         eventually(lambda: c.get("fusion/status").json()["fused_frames"] > 30, "30 fused frames")
@@ -218,3 +222,31 @@ def test_a_camera_that_moved_is_reported(rig: tuple[Recording, list[str]], tmp_p
     ):
         eventually(lambda: c.get("fusion/status").json()["fused_frames"] > 150, "150 fused frames")
         assert c.get("fusion/status").json()["camera_moved"] == []
+
+
+def test_every_405_of_the_fusion_service_allows_what_its_schema_declares() -> None:
+    """The fusion service is a sensor service plus its own routes: for every path of its
+    OpenAPI schema, a method it lacks is a 405 whose ``Allow`` is every declared method."""
+    import re
+
+    from fastapi.testclient import TestClient
+
+    from tracking.services.fusion_service import create_fusion_app
+
+    verbs = ("get", "put", "post", "delete", "patch")
+    # Not started (no lifespan): routing alone answers a 405.
+    client = TestClient(create_fusion_app(["http://127.0.0.1:9/"]))
+    paths = client.get("/openapi.json").json()["paths"]
+    assert len(paths) >= 15
+    for template, operations in paths.items():
+        declared = sorted(m.upper() for m in operations if m in verbs)
+        missing = next(m for m in reversed(verbs) if m not in operations)
+        url = re.sub(r"\{[^}]+\}", "1", template)
+        r = client.request(missing.upper(), url)
+        assert r.status_code == 405, (missing, url, r.status_code)
+        assert r.headers["allow"].split(", ") == declared, (url, r.headers["allow"])
+
+
+def test_an_unknown_fusion_step_is_refused() -> None:
+    with pytest.raises(ValidationError, match="fusion_step must be one of"):
+        FusionSettings(fusion_step="gpu")
