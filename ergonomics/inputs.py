@@ -186,6 +186,16 @@ class TaskInput:
         return self.sourced("load_kg")
 
 
+#: The entered lift geometry's fields and their upper limits (cm, degrees), lower limit 0.
+LIFT_GEOMETRY_LIMITS: dict[str, float] = {
+    "h_origin_cm": 200.0,
+    "v_origin_cm": 300.0,
+    "h_destination_cm": 200.0,
+    "v_destination_cm": 300.0,
+    "a_deg": 180.0,
+}
+
+
 @dataclass(frozen=True)
 class LiftInput:
     """A lift to screen (NIOSH RNLE, EAWS section 3).
@@ -193,6 +203,12 @@ class LiftInput:
     ``origin_s``/``destination_s`` give the instants of the lift's origin and destination;
     left out, the lift is detected from the hand trajectory. ``frequency_per_min`` left out is
     derived from the detected lifts. ``max_weight_kg`` defaults to ``weight_kg``.
+
+    The lift's geometry as measured at the workplace (NIOSH job analysis worksheet, Waters et
+    al. 1994): ``v_origin_cm``/``v_destination_cm`` the hands' height above the floor,
+    ``h_origin_cm``/``h_destination_cm`` their horizontal distance from the ankles' midpoint,
+    ``a_deg`` the asymmetry angle. All five entered, the lift is rated from them where the hand
+    trajectory shows none (instants entered or detected come first: they are measured).
     """
 
     name: str = "lift"
@@ -205,6 +221,11 @@ class LiftInput:
     origin_s: float | None = None
     destination_s: float | None = None
     condition_points: float = 0.0
+    h_origin_cm: float | None = None
+    v_origin_cm: float | None = None
+    h_destination_cm: float | None = None
+    v_destination_cm: float | None = None
+    a_deg: float | None = None
     entered_fields: frozenset[str] = field(default=frozenset(), compare=False)
 
     def __post_init__(self) -> None:
@@ -212,6 +233,24 @@ class LiftInput:
         _check_load("weight_kg", self.weight_kg)
         if self.max_weight_kg is not None:
             _check_load("max_weight_kg", self.max_weight_kg)
+        for name, hi in LIFT_GEOMETRY_LIMITS.items():
+            value = getattr(self, name)
+            if value is not None and not 0.0 <= value <= hi:
+                raise ValidationError(
+                    f"lift {self.name!r}: {name}: expected 0..{hi:g}, got {value!r}"
+                )
+        given = [n for n in LIFT_GEOMETRY_LIMITS if getattr(self, n) is not None]
+        if given and len(given) != len(LIFT_GEOMETRY_LIMITS):
+            missing = [n for n in LIFT_GEOMETRY_LIMITS if n not in given]
+            raise ValidationError(
+                f"lift {self.name!r}: the lift's geometry needs all of "
+                f"{', '.join(LIFT_GEOMETRY_LIMITS)}; missing {', '.join(missing)}"
+            )
+
+    @property
+    def has_geometry(self) -> bool:
+        """Whether the lift's geometry was entered (all of :data:`LIFT_GEOMETRY_LIMITS`)."""
+        return self.a_deg is not None
 
     def sourced(self, name: str) -> Sourced[Any]:
         """Field ``name`` with its provenance."""

@@ -150,7 +150,7 @@ def _requests(ids: dict[str, Any]) -> tuple[list[str], list[str]]:
     pages = ["/", "/sessions", "/sessions?page=20", f"/sessions/{sid}", f"/sessions/{other}",
              f"/assessments/{sheet}", "/stations"]  # fmt: skip
     api = ["/api/sessions?limit=50", f"/api/sessions/{other}", f"/api/sessions/{sid}/analysis",
-           f"/api/assessments/{sheet}", f"/api/sessions/{sid}/plots/scores.svg"]  # fmt: skip
+           f"/api/assessments/{sheet}", f"/api/sessions/{sid}/plots/rula.svg"]  # fmt: skip
     return pages, api
 
 

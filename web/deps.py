@@ -13,6 +13,8 @@ from web.auth.security import same_token
 from web.auth.service import Login, find_login, renew_login
 from web.db import open_session
 from web.errors import Forbidden, NotAuthenticated
+from web.i18n import catalog
+from web.i18n.models import UserLanguage
 from web.settings import Settings
 
 #: The login cookie: a random token, HttpOnly, SameSite=Lax, Secure unless configured off.
@@ -58,6 +60,8 @@ async def current_login(request: Request, session: SessionDep) -> Login:
     # The login lasts ERGOTRACK_SESSION_HOURS without activity: this request is activity.
     renew_login(session, login.login, settings.session_hours, settings.session_max_hours)
     request.state.login = login
+    chosen = session.get(UserLanguage, login.user.id)
+    catalog.use(chosen.language if chosen is not None else None)
     return login
 
 

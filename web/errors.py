@@ -28,6 +28,8 @@ from fastapi.responses import JSONResponse, RedirectResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.middleware.body_limit import MAX_BODY_SIZE_SCOPE_KEY
 
+from web.error_words import in_words
+
 
 class AppError(Exception):
     """An error whose message is meant for the user."""
@@ -71,7 +73,7 @@ def loc_text(loc: Sequence[int | str]) -> str:
 
 def validation_errors(errors: Sequence[Any]) -> list[dict[str, str]]:
     """pydantic's error dicts as ``[{"loc": "tasks.0.name", "msg": "..."}]``."""
-    return [{"loc": loc_text(e.get("loc", ())), "msg": str(e.get("msg", ""))} for e in errors]
+    return [{"loc": loc_text(e.get("loc", ())), "msg": in_words(e)} for e in errors]
 
 
 def is_api(request: Request) -> bool:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import re
 from typing import Any, TypeVar
 
@@ -54,10 +55,39 @@ class FormInvalid(Exception):
         self.errors = errors
 
 
+_DECIMAL_COMMA = re.compile(r"^\s*[-+]?\d*,\d+\s*$")
+
+
+def _with_decimal_points(data: Any, errors: list[Any]) -> Any | None:
+    """``data`` with "60,5" read as 60.5 wherever a number was refused for its decimal comma
+    (German forms), or ``None`` where no such number was refused."""
+    changed = False
+    for e in errors:
+        if e.get("type") not in ("float_parsing", "decimal_parsing"):
+            continue
+        value = e.get("input")
+        if not isinstance(value, str) or not _DECIMAL_COMMA.match(value):
+            continue
+        *path, last = e.get("loc", ())
+        node = data
+        for p in path:
+            node = node[p]
+        node[last] = value.strip().replace(",", ".")
+        changed = True
+    return data if changed else None
+
+
 def parse(model: type[M], data: dict[str, Any]) -> M:
-    """``model`` from form data, or :class:`FormInvalid` naming every wrong field."""
+    """``model`` from form data, or :class:`FormInvalid` naming every wrong field. A decimal
+    comma ("60,5") is read as a decimal point where a number is expected."""
     try:
-        return model.model_validate(data)
+        try:
+            return model.model_validate(data)
+        except PydanticValidationError as first:
+            fixed = _with_decimal_points(copy.deepcopy(data), first.errors())
+            if fixed is None:
+                raise
+            return model.model_validate(fixed)
     except PydanticValidationError as exc:
         errors: dict[str, str] = {}
         for e in validation_errors(exc.errors()):

@@ -17,6 +17,7 @@ from web.errors import Conflict, Invalid
 from web.forms import FormInvalid
 from web.i18n import catalog
 from web.i18n.models import UserLanguage
+from web.method_names import ANGLE_WORDS, item_words, method_name
 
 
 def make_templates(directory: Path) -> Jinja2Templates:
@@ -27,6 +28,9 @@ def make_templates(directory: Path) -> Jinja2Templates:
     env.filters["num"] = _num
     env.filters["when_iso"] = _when_iso
     env.filters["method_name"] = method_name
+    env.globals["item_words"] = item_words
+    env.filters["first_upper"] = _first_upper
+    env.globals["angle_words"] = ANGLE_WORDS
     catalog.install(env)
     return templates
 
@@ -35,20 +39,9 @@ def _when(value: datetime | None) -> str:
     return "" if value is None else as_utc(value).strftime("%Y-%m-%d %H:%M UTC")
 
 
-#: The methods by their standard names (the engine's keys are code).
-METHOD_NAMES = {
-    "rula": "RULA",
-    "reba": "REBA",
-    "owas": "OWAS",
-    "eaws": "EAWS",
-    "niosh": "NIOSH",
-    "iso11226": "ISO 11226",
-    "en1005_4": "EN 1005-4",
-}
-
-
-def method_name(key: str) -> str:
-    return METHOD_NAMES.get(key, key)
+def _first_upper(text: str) -> str:
+    """The first letter upper case, the rest as it is (``capitalize`` would lower German nouns)."""
+    return text[:1].upper() + text[1:]
 
 
 def _when_iso(value: str | None) -> str:
@@ -108,7 +101,8 @@ def submit(
     an edit from an old version) gives 409 with the message on top. Nothing is saved then.
     """
     try:
-        url = action()
+        with catalog.speaking(user_language(request)):  # errors in the user's language
+            url = action()
     except FormInvalid as exc:
         return render(request, template, {**context, "errors": exc.errors}, status=422)
     except (Conflict, Invalid) as exc:

@@ -6,6 +6,7 @@ Text is escaped here, so the markup may be inserted into templates as it is.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from html import escape
 
 import numpy as np
@@ -47,6 +48,16 @@ def _gaps(x: npt.NDArray[np.float64]) -> npt.NDArray[np.bool_]:
     return np.concatenate([[False], dx > limit])
 
 
+@dataclass(frozen=True)
+class Level:
+    """A horizontal band of a score plot: ``y0``-``y1`` in score units, its words and colour."""
+
+    y0: float
+    y1: float
+    label: str
+    colour: str
+
+
 def line_chart(
     series: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]],
     *,
@@ -60,6 +71,9 @@ def line_chart(
     bands: Sequence[tuple[float, float, str]] = (),
     step: bool = False,
     time_axis: str = "",
+    x_range: tuple[float, float] | None = None,
+    levels: Sequence[Level] = (),
+    y_ticks: Sequence[float] | None = None,
 ) -> str:
     """One polyline per named series of ``(x, y)``; NaN breaks a line. Returns ``<svg>``.
 
@@ -67,14 +81,21 @@ def line_chart(
     ``step``: draw step lines (scores that hold a value until the next frame);
     ``time_axis``: names the time axis of ``x`` (``analysis``, ``recording``) and puts the
     x mapping on the ``<svg>`` (``data-x0``, ``data-x1`` in x units, ``data-left``,
-    ``data-width`` in px) for the playback cursor (``/static/playback.js``).
+    ``data-width`` in px) for the playback cursor (``/static/playback.js``);
+    ``x_range``: the x axis' span (one time axis for every plot of a session), else the data's;
+    ``levels``: horizontal bands behind the lines (a method's action levels on its own score
+    scale), each labelled at the right edge; ``y_ticks``: the y tick values (default: round
+    ones, :func:`nice_ticks`).
     """
     left, right, top, bottom = 48, 12, 40, 36
     pw, ph = width - left - right, height - top - bottom
     xs = [np.asarray(x, dtype=float) for x, _ in series.values()]
     ys = [np.asarray(y, dtype=float) for _, y in series.values()]
     finite_x = np.concatenate([x[np.isfinite(x)] for x in xs]) if xs else np.array([])
-    x0, x1 = (float(finite_x.min()), float(finite_x.max())) if finite_x.size else (0.0, 1.0)
+    if x_range is not None:
+        x0, x1 = (float(v) for v in x_range)
+    else:
+        x0, x1 = (float(finite_x.min()), float(finite_x.max())) if finite_x.size else (0.0, 1.0)
     if y_range is None:
         finite_y = np.concatenate([y[np.isfinite(y)] for y in ys]) if ys else np.array([])
         y_range = (float(finite_y.min()), float(finite_y.max())) if finite_y.size else (0.0, 1.0)
@@ -99,6 +120,14 @@ def line_chart(
         f'<text x="{left}" y="16" class="plot-title">{escape(title)}</text>',
         f'<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="#999"/>',
     ]
+    for lv in levels:
+        lo, hi = (float(sy(np.array(v))[()]) for v in (min(max(lv.y1, y0), y1), max(lv.y0, y0)))
+        parts.append(
+            f'<g class="level" data-level="{escape(lv.label)}"><rect x="{left}" y="{lo:.1f}" '
+            f'width="{pw}" height="{max(hi - lo, 0.0):.1f}" fill="{lv.colour}" '
+            f'fill-opacity="0.18"/><text x="{left + pw - 3}" y="{lo + 11:.1f}" '
+            f'text-anchor="end" fill="#555" font-size="9">{escape(lv.label)}</text></g>'
+        )
     for b0, b1, label in bands:
         a, b = (float(v) for v in sx(np.clip(np.array([b0, b1], dtype=float), x0, x1)))
         parts.append(
@@ -106,7 +135,7 @@ def line_chart(
             f'height="{ph}" fill="#D55E00" fill-opacity="0.12">'
             f"<title>{escape(label)}</title></rect>"
         )
-    for yv in nice_ticks(y0, y1):
+    for yv in y_ticks if y_ticks is not None else nice_ticks(y0, y1):
         ypx = float(sy(np.array(yv))[()])
         parts.append(
             f'<line class="grid" x1="{left}" y1="{ypx:.1f}" x2="{left + pw}" y2="{ypx:.1f}" '

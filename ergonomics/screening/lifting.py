@@ -208,48 +208,69 @@ def screen_lift(
         if lift.frequency_per_min is not None
         else derived(len(events) / minutes, f"{len(events)} lift(s) in {minutes:.2f} min")
     )
-    if not events:
-        note = "no lift found: enter origin_s and destination_s"
+    if not events and not lift.has_geometry:
+        note = (
+            "no lift found in the hand trajectory: enter the lift's origin and destination "
+            "(heights, distances, asymmetry) with its task on the station form"
+        )
         return LiftScreening(
             lift.name, events, {}, freq, None, None, entered(0.0, note), entered(0.0), note
         )
-    ev = events[0]
-    geo = {
-        "h_origin_cm": measured(ev.origin.h_cm),
-        "v_origin_cm": measured(ev.origin.v_cm),
-        "a_origin_deg": measured(ev.origin.a_deg),
-        "h_destination_cm": measured(ev.destination.h_cm),
-        "v_destination_cm": measured(ev.destination.v_cm),
-        "a_destination_deg": measured(ev.destination.a_deg),
-    }
-    if not all(np.isfinite(g.value) for g in geo.values()):
-        raise ValidationError(
-            f"lift {lift.name!r}: hands or ankles not tracked at the lift's origin/destination"
-        )
+    if events:
+        ev = events[0]
+        origin, destination = ev.origin, ev.destination
+        geo = {
+            "h_origin_cm": measured(origin.h_cm),
+            "v_origin_cm": measured(origin.v_cm),
+            "a_origin_deg": measured(origin.a_deg),
+            "h_destination_cm": measured(destination.h_cm),
+            "v_destination_cm": measured(destination.v_cm),
+            "a_destination_deg": measured(destination.a_deg),
+        }
+        if not all(np.isfinite(g.value) for g in geo.values()):
+            raise ValidationError(
+                f"lift {lift.name!r}: hands or ankles not tracked at the lift's origin/destination"
+            )
+    else:  # no lift in the skeleton: the geometry entered at the station
+        how = "entered geometry (no lift found in the hand trajectory)"
+        geo = {
+            "h_origin_cm": entered(float(lift.h_origin_cm or 0.0)),
+            "v_origin_cm": entered(float(lift.v_origin_cm or 0.0)),
+            "a_origin_deg": entered(float(lift.a_deg or 0.0)),
+            "h_destination_cm": entered(float(lift.h_destination_cm or 0.0)),
+            "v_destination_cm": entered(float(lift.v_destination_cm or 0.0)),
+            "a_destination_deg": entered(float(lift.a_deg or 0.0)),
+        }
+        if lift.frequency_per_min is None:
+            freq = entered(0.2, "default")  # NIOSH's lowest frequency: no lift seen to count
     rnle = niosh.Lift(
         load=lift.weight_kg,
         max_load=lift.max_weight_kg,
-        h_origin=ev.origin.h_cm,
-        v_origin=ev.origin.v_cm,
-        v_destination=ev.destination.v_cm,
-        a_origin=ev.origin.a_deg,
-        h_destination=ev.destination.h_cm,
-        a_destination=ev.destination.a_deg,
+        h_origin=float(geo["h_origin_cm"].value),
+        v_origin=float(geo["v_origin_cm"].value),
+        v_destination=float(geo["v_destination_cm"].value),
+        a_origin=float(geo["a_origin_deg"].value),
+        h_destination=float(geo["h_destination_cm"].value),
+        a_destination=float(geo["a_destination_deg"].value),
         frequency=float(freq.value),
         duration=lift.duration,
         coupling=lift.coupling,
         significant_control=lift.significant_control,
     )
     result = niosh.lifting_index(rnle, rounding="none")
-    kneel = bool(
-        kneeling_or_squatting is not None and kneeling_or_squatting[ev.origin.frame] == 1.0
-    )
-    posture = kim_posture_points(angles, ev.origin.frame, kneel)
+    if events:
+        frame = events[0].origin.frame
+        kneel = bool(kneeling_or_squatting is not None and kneeling_or_squatting[frame] == 1.0)
+        posture: Sourced[float] = derived(
+            kim_posture_points(angles, frame, kneel), "trunk posture at the origin"
+        )
+    else:
+        posture = entered(kim.POSTURE_RATINGS["upright"], "default")
     ops = float(freq.value) * LIFTING_MINUTES.get(lift.duration, station.shift_min)
     points = eaws.load_handling_points(
         lift.weight_kg,
         gender=station.gender,
-        posture_points=posture,
+        posture_points=float(posture.value),
         operations_per_shift=ops,
         condition_points=lift.condition_points,
     )
@@ -263,6 +284,6 @@ def screen_lift(
         derived(
             points, f"KIM-LHC 2001 scheme, {ops:.0f} lifts per shift (EAWS section 3 estimate)"
         ),
-        derived(posture, "trunk posture at the origin"),
+        posture,
         how,
     )

@@ -77,8 +77,12 @@ def test_an_import_is_fused_analysed_and_fills_the_sheet(
 
     page = expert.get(f"/assessments/{sheet['id']}").text
     assert page.count('class="plot skeleton"') == len(a["key_frames"])
-    assert "Joint angles" in page and "Scores per frame" in page and "Critical postures" in page
-    for name in ("tracking", "angles", "scores"):
+    assert (
+        "Joint angles" in page
+        and "RULA grand score per frame" in page
+        and "Critical postures" in page
+    )
+    for name in ("tracking", "angles", "rula", "reba", "owas"):
         svg = expert.get(f"/api/sessions/{row['id']}/plots/{name}.svg")
         assert svg.status_code == 200 and svg.text.startswith("<svg"), name
     assert expert.get(f"/api/sessions/{row['id']}/plots/nope.svg").status_code == 404

@@ -52,7 +52,7 @@ def test_the_same_on_postgresql(postgres_url: str, tmp_path: Path, recording_fil
 def changed_behind_the_apps_back(app: FastAPI, expert: TestClient, recording_file: Path) -> None:
     """Draw, change the stored analysis outside the app, and see it drawn anew."""
     row = imported(expert, recording_file)
-    before = expert.get(f"/api/sessions/{row['id']}/plots/scores.svg").text
+    before = expert.get(f"/api/sessions/{row['id']}/plots/rula.svg").text
     page = expert.get(f"/sessions/{row['id']}").text
     assert before.startswith("<svg") and before in page  # the page shows the kept drawing
 
@@ -60,9 +60,9 @@ def changed_behind_the_apps_back(app: FastAPI, expert: TestClient, recording_fil
     # constant. The drawings kept from before must not be served for it.
     with Session(app.state.engine) as session:
         assert overwrite_scores(session, {"rula": 7, "reba": 15, "owas": 4}).session_id == row["id"]
-    expected = views.scores_svg(stored_analysis(app, row["id"]))
+    expected = views.rula_svg(stored_analysis(app, row["id"]))
     assert expected != before
-    after = expert.get(f"/api/sessions/{row['id']}/plots/scores.svg").text
+    after = expert.get(f"/api/sessions/{row['id']}/plots/rula.svg").text
     assert after == expected
     page = expert.get(f"/sessions/{row['id']}").text
     assert expected in page and before not in page
@@ -84,7 +84,13 @@ def test_task_marks_reanalyse_and_the_pages_show_the_new_analysis(
     assert new.result != old.result
     for url in (f"/sessions/{row['id']}", f"/assessments/{sheet['id']}"):
         text = expert.get(url).text
-        for draw in (views.tracking_svg, views.angles_svg, views.scores_svg):
+        for draw in (
+            views.tracking_svg,
+            views.angles_svg,
+            views.rula_svg,
+            views.reba_svg,
+            views.owas_svg,
+        ):
             assert draw(new) in text, (url, draw.__name__)
         for k in views.key_frame_views(new):
             assert k["svg"] in text, url
@@ -109,7 +115,7 @@ def test_plot_urls_revalidate_with_their_etag(
 ) -> None:
     row = imported(expert, recording_file)
     for url in (
-        f"/api/sessions/{row['id']}/plots/scores.svg",
+        f"/api/sessions/{row['id']}/plots/rula.svg",
         f"/api/sessions/{row['id']}/plots/tracking.svg",
         f"/api/sessions/{row['id']}/key-frames/0.svg",
     ):
@@ -151,16 +157,21 @@ def test_the_etag_follows_the_drawing(
     assert changed.headers["etag"] != first.headers["etag"]
     assert expert.get(url, headers={"If-None-Match": changed.headers["etag"]}).status_code == 304
 
-    # without its analysis the tracking plot is drawn from the recording file: the same
-    # drawing as the first analysis', so the same ETag
+    # without its analysis the tracking plot is drawn from the recording file, on the
+    # recording's own time axis (the analysed one shares the analysis' axis): another drawing,
+    # another ETag, and the same again on the next view
     with Session(app.state.engine) as session:
         session.execute(
             sa.delete(SessionAnalysis).where(col(SessionAnalysis.session_id) == row["id"])
         )
         session.commit()
     unanalysed = expert.get(url)
-    assert unanalysed.text == first.text and unanalysed.headers["etag"] == first.headers["etag"]
-    assert expert.get(f"/api/sessions/{row['id']}/plots/scores.svg").status_code == 404
+    assert 'data-time-axis="recording"' in unanalysed.text
+    assert 'data-time-axis="analysis"' in first.text
+    assert unanalysed.headers["etag"] != first.headers["etag"]
+    again = expert.get(url, headers={"If-None-Match": unanalysed.headers["etag"]})
+    assert again.status_code == 304
+    assert expert.get(f"/api/sessions/{row['id']}/plots/rula.svg").status_code == 404
     assert expert.get(f"/sessions/{row['id']}").text.count("<svg") == 1
 
 

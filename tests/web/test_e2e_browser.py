@@ -147,7 +147,17 @@ def test_workshop_flow(app: FastAPI, server: str, sim_recording_file: Path, tmp_
             main = page.inner_text("main")
             assert "fused from kinect-1, kinect-2" in main and "Critical postures" in main
             assert page.locator("svg[aria-label^='Joint angles']").count() == 1
-            assert page.locator("svg[aria-label^='Scores per frame']").count() == 1
+            # Each method's score on its own scale, its action levels shaded and labelled.
+            for method, top in (("RULA", "AL 4"), ("REBA", "very high"), ("OWAS", "AC 4")):
+                plot = page.locator(f"svg[aria-label^='{method} '][data-time-axis]")
+                assert plot.count() == 1, method
+                assert plot.locator(f"g.level[data-level^='{top}']").is_visible(), method
+            # One time axis: every timeline plot of the session spans the same seconds.
+            spans = {
+                (svg.get_attribute("data-x0"), svg.get_attribute("data-x1"))
+                for svg in page.locator("svg[data-time-axis]").all()
+            }
+            assert len(spans) == 1, spans
             assert page.locator("svg.skeleton").count() >= 2  # key frames: critical + reach
             check_playback(page)
 

@@ -111,14 +111,14 @@ def test_workers_share_the_database_and_draw_what_it_holds(
     # the login and the new rows are seen by every worker
     for r in fresh_connections(url, client.cookies, f"/api/stations/{sid}"):
         assert r.status_code == 200 and r.json()["name"] == STATION["name"]
-    plot = f"/api/sessions/{session_id}/plots/scores.svg"
+    plot = f"/api/sessions/{session_id}/plots/rula.svg"
     before = {r.text for r in fresh_connections(url, client.cookies, plot)}
     assert len(before) == 1  # every worker drew (and now keeps) the same
 
     # the analysis changes behind the workers' backs: none may serve its kept drawing
     engine = db.make_engine(settings)
     with Session(engine) as session:
-        expected = views.scores_svg(overwrite_scores(session, {"rula": 7, "reba": 2, "owas": 1}))
+        expected = views.rula_svg(overwrite_scores(session, {"rula": 7, "reba": 2, "owas": 1}))
     engine.dispose()
     assert expected not in before
     after = fresh_connections(url, client.cookies, plot)

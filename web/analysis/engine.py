@@ -199,13 +199,18 @@ def task_input(
 
 
 def _lift_input(task: Task) -> LiftInput:
-    """A lift of the task's load (NIOSH): its frequency and coupling where entered; REBA's
-    "unacceptable" coupling is NIOSH's "poor" (the worst NIOSH knows)."""
+    """A lift of the task's load (NIOSH): its frequency, coupling and geometry (origin and
+    destination) where entered; REBA's "unacceptable" coupling is NIOSH's "poor" (the worst
+    NIOSH knows)."""
     values: dict[str, Any] = {"name": task.name, "weight_kg": task.load_kg}
     if task.frequency_per_h > 0:
         values["frequency_per_min"] = task.frequency_per_h / 60
     if task.coupling is not None:
         values["coupling"] = "poor" if task.coupling == "unacceptable" else task.coupling
+    if task.lift_a_deg is not None:  # the geometry entered at the station (all or none)
+        for name in ("h_origin_cm", "v_origin_cm", "h_destination_cm", "v_destination_cm"):
+            values[name] = getattr(task, f"lift_{name}")
+        values["a_deg"] = task.lift_a_deg
     return LiftInput(**values, entered_fields=frozenset(values))
 
 

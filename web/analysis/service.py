@@ -30,10 +30,14 @@ from web.analysis.engine import (
     tracked_share,
 )
 from web.analysis.models import SessionAnalysis
+from web.analysis.score_levels import BAND_COLOURS, SCALES
 from web.audit.service import record
 from web.auth.models import User
 from web.db import utcnow
-from web.plots import line_chart, skeleton_views
+from web.i18n.catalog import current
+from web.i18n.catalog import gettext as _
+from web.method_names import item_words, key_frame_words, method_name
+from web.plots import Level, line_chart, skeleton_views
 from web.sessions.models import RecordingSession
 from web.stations.models import Station
 from web.workers.models import Worker
@@ -94,7 +98,13 @@ def analyse_session(
             "result": jsonable(r.result_dict()),
             "timeline": jsonable(r.timeline),
             "key_frames": jsonable(r.key_frames),
-            "frame": {"up": list(r.skeleton.up), "floor_offset_m": r.skeleton.floor_offset_m},
+            "frame": {
+                "up": list(r.skeleton.up),
+                "floor_offset_m": r.skeleton.floor_offset_m,
+                "recording_offset_s": skeleton_file.recording_offset_s(
+                    recording, r.skeleton.series
+                ),
+            },
         }
         written, values = _skeleton_written(recordings_dir, row, r.skeleton, recording, values)
     except ErgotrackError as exc:
@@ -174,102 +184,180 @@ def _nan(v: list[Any]) -> list[float]:
 def critical_bands(a: SessionAnalysis) -> list[tuple[float, float, str]]:
     """Sustained critical intervals (frequent ones span whole recordings and are listed only)."""
     return [
-        (c["start_s"], c["end_s"], f"{c['method']} {c['item']}")
+        (
+            c["start_s"],
+            c["end_s"],
+            f"{method_name(c['method'])} {item_words(c['method'], c['item'])}",
+        )
         for c in a.result.get("critical", [])
         if c["kind"] == "sustained"
     ]
 
 
-def tracking_chart(data: dict[str, dict[str, list[Any]]]) -> str:
-    """Per camera, the share of tracked joints per body frame over time (``tracked_share``)."""
+def recording_offset_s(a: SessionAnalysis) -> float:
+    """When the analysed skeleton's first frame is, in seconds from the recording's first
+    frame (0 for an analysis stored before the offset was kept)."""
+    return float((a.frame or {}).get("recording_offset_s", 0.0))
+
+
+def _span(values: list[float]) -> tuple[float, float] | None:
+    finite = [v for v in values if np.isfinite(v)]
+    return (min(finite), max(finite)) if finite else None
+
+
+def session_time_range(a: SessionAnalysis) -> tuple[float, float] | None:
+    """The one time axis of every plot of the session, in seconds from the analysed
+    skeleton's first frame (the playback's, the task windows' and the critical postures'
+    time): the span of the analysed frames and of every camera's tracked frames together."""
+    offset = recording_offset_s(a)
+    spans = [_span(_nan(a.timeline.get("t_s", [])))]
+    spans += [
+        _span([t - offset for t in _nan(d["t_s"])]) for d in a.timeline.get("tracking", {}).values()
+    ]
+    found = [s for s in spans if s is not None]
+    if not found:
+        return None
+    return min(s[0] for s in found), max(s[1] for s in found)
+
+
+def tracking_chart(
+    data: dict[str, dict[str, list[Any]]],
+    *,
+    offset_s: float = 0.0,
+    x_range: tuple[float, float] | None = None,
+    time_axis: str = "recording",
+) -> str:
+    """Per camera, the share of tracked joints per body frame over time (``tracked_share``),
+    its times shifted by ``-offset_s`` (onto the analysis' time axis where one is given)."""
     return line_chart(
-        {sid: (_nan(d["t_s"]), _nan(d["share"])) for sid, d in data.items()},
-        title="Tracked joints per body and frame",
-        time_axis="recording",
-        x_label="time (s)",
-        y_label="share tracked",
+        {
+            sid: ([t - offset_s for t in _nan(d["t_s"])], _nan(d["share"]))
+            for sid, d in data.items()
+        },
+        title=_("Tracked joints per body and frame"),
+        time_axis=time_axis,
+        x_label=_("time (s)"),
+        y_label=_("share tracked"),
         y_range=(0.0, 1.0),
+        x_range=x_range,
     )
 
 
 def tracking_svg(a: SessionAnalysis) -> str:
-    return tracking_chart(a.timeline.get("tracking", {}))
+    if a.status != "done":
+        return tracking_chart(a.timeline.get("tracking", {}))
+    return tracking_chart(
+        a.timeline.get("tracking", {}),
+        offset_s=recording_offset_s(a),
+        x_range=session_time_range(a),
+        time_axis="analysis",
+    )
 
 
 def angles_svg(a: SessionAnalysis) -> str:
     t = _nan(a.timeline.get("t_s", []))
     return line_chart(
-        {k: (t, _nan(v)) for k, v in a.timeline.get("angles", {}).items()},
-        title="Joint angles (sustained critical postures shaded)",
+        {_(k): (t, _nan(v)) for k, v in a.timeline.get("angles", {}).items()},
+        title=_("Joint angles (sustained critical postures shaded)"),
         time_axis="analysis",
-        x_label="time (s)",
-        y_label="degrees",
+        x_label=_("time (s)"),
+        y_label=_("degrees"),
         bands=critical_bands(a),
+        x_range=session_time_range(a),
     )
 
 
-def scores_svg(a: SessionAnalysis) -> str:
+def score_svg(a: SessionAnalysis, method: str) -> str:
+    """One method's score per frame on its own scale, its action levels shaded behind
+    (:data:`web.analysis.score_levels.SCALES`), the sustained critical postures marked."""
+    scale = SCALES[method]
     t = _nan(a.timeline.get("t_s", []))
+    values = a.timeline.get("scores", {}).get(method, [])
     return line_chart(
-        {k.upper(): (t, _nan(v)) for k, v in a.timeline.get("scores", {}).items()},
-        title="Scores per frame: RULA 1–7, REBA 1–15, OWAS 1–4",
+        {method_name(method): (t, _nan(values))},
+        title=_(scale.title),
         time_axis="analysis",
-        x_label="time (s)",
-        y_label="score",
-        y_range=(0.0, 15.0),
+        x_label=_("time (s)"),
+        y_label=_(scale.y_label),
+        y_range=(scale.lo - 0.5, scale.hi + 0.5),
+        y_ticks=[float(v) for v in range(scale.lo, scale.hi + 1, 1 if scale.hi <= 7 else 2)],
+        levels=[
+            Level(first - 0.5, last + 0.5, _(words), BAND_COLOURS[colour])
+            for first, last, words, colour in scale.levels
+        ],
         bands=critical_bands(a),
         step=True,
+        x_range=session_time_range(a),
     )
+
+
+def rula_svg(a: SessionAnalysis) -> str:
+    return score_svg(a, "rula")
+
+
+def reba_svg(a: SessionAnalysis) -> str:
+    return score_svg(a, "reba")
+
+
+def owas_svg(a: SessionAnalysis) -> str:
+    return score_svg(a, "owas")
 
 
 #: The plots of an analysed session by name (URL ``/api/sessions/{id}/plots/{name}.svg``).
 PLOTS: dict[str, Callable[[SessionAnalysis], str]] = {
     "tracking": tracking_svg,
     "angles": angles_svg,
-    "scores": scores_svg,
+    "rula": rula_svg,
+    "reba": reba_svg,
+    "owas": owas_svg,
 }
 
 
 def drawn_plot(name: str, a: SessionAnalysis, key: str) -> str:
-    """Plot ``name`` of ``a`` (see :data:`PLOTS`), kept under ``a``'s content ``key``
-    (``web.analysis.drawn``): drawn once per content, not per view."""
-    return DRAWINGS.get((name, key), lambda: PLOTS[name](a))
+    """Plot ``name`` of ``a`` (see :data:`PLOTS`) in the current language, kept under ``a``'s
+    content ``key`` (``web.analysis.drawn``): drawn once per content and language."""
+    return DRAWINGS.get((name, key, current()), lambda: PLOTS[name](a))
 
 
 def plots(a: SessionAnalysis, key: str) -> list[str]:
-    """The session's plots: tracking share, and angles and scores if analysed (kept under
-    ``a``'s content ``key``; ``a.timeline`` is read only when they are drawn)."""
+    """The session's plots: tracking share, and angles and each method's scores if analysed
+    (kept under ``a``'s content ``key``; ``a.timeline`` is read only when they are drawn)."""
 
     def draw() -> list[str]:
         names = ["tracking"] if a.timeline.get("tracking") else []
         if a.status == "done":
-            names += ["angles", "scores"]
+            names += ["angles"] + [m for m in SCALES if m in a.timeline.get("scores", {})]
         return [drawn_plot(n, a, key) for n in names]
 
-    return DRAWINGS.get(("plots", key), draw)
+    return DRAWINGS.get(("plots", key, current()), draw)
 
 
 def key_frame_views(a: SessionAnalysis) -> list[dict[str, Any]]:
-    """Each key frame with its skeleton drawn from the side and the front (SVG)."""
+    """Each key frame with its skeleton drawn from the side and the front (SVG), titled by
+    what it shows in words (the method's name, the item) and when."""
     up = a.frame.get("up", (0.0, 1.0, 0.0))
     out = []
     for k in a.key_frames:
         pos = np.array([[np.nan] * 3 if p is None else p for p in k["positions"]], dtype=float)
-        title = f"{k['label']} at {k['time_s']:.1f} s"
+        title = _("%(what)s at %(time)s s") % {
+            "what": key_frame_words(k),
+            "time": f"{k['time_s']:.1f}",
+        }
         out.append(k | {"svg": skeleton_views(pos, title=title, up=up, target=k.get("target"))})
     return out
 
 
 def drawn_key_frames(a: SessionAnalysis, key: str) -> list[dict[str, Any]]:
     """:func:`key_frame_views` kept under ``a``'s content ``key`` (read only: shared)."""
-    return DRAWINGS.get(("key_frames", key), lambda: key_frame_views(a))
+    return DRAWINGS.get(("key_frames", key, current()), lambda: key_frame_views(a))
 
 
 def recording_tracking_svg(row: RecordingSession, read: Callable[[], Recording]) -> str:
     """The tracking plot of a session never analysed, from its recording (``read`` loads it),
     kept under the file's SHA-256 (a stored recording never changes)."""
     return DRAWINGS.get(
-        ("tracking-recording", row.file_sha256), lambda: tracking_chart(tracked_share(read()))
+        ("tracking-recording", row.file_sha256, current()),
+        lambda: tracking_chart(tracked_share(read())),
     )
 
 

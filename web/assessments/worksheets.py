@@ -301,7 +301,11 @@ def niosh_items(worst: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
     def geo_src(name: str) -> tuple[str, str]:
         g = geo.get(name) or {}
         prov = g.get("provenance", "derived")
-        return prov, "from the hand trajectory at the origin" if prov == "measured" else ""
+        return prov, (
+            "from the hand trajectory at the origin"
+            if prov == "measured"
+            else "entered with the task on the station form"
+        )
 
     freq = worst.get("frequency_per_min") or {}
     fprov = "default" if freq.get("note") == "default" else freq.get("provenance", "derived")

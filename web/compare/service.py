@@ -20,6 +20,8 @@ from web import crud
 from web.analysis.service import get_analysis
 from web.assessments.sheet import analysis_fields
 from web.errors import Conflict, Invalid
+from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
 from web.plots import FONT
 from web.sessions.models import RecordingSession
 from web.stations.models import Station
@@ -35,16 +37,31 @@ METHODS: tuple[tuple[str, str], ...] = (
 )
 #: Single values compared: sheet field, label, whether a higher value is better.
 VALUES: tuple[tuple[str, str, bool], ...] = (
-    ("rula.score", "RULA worst sustained score", False),
-    ("reba.score", "REBA worst sustained score", False),
-    ("owas.class", "OWAS worst sustained category", False),
-    ("eaws.posture_points", "EAWS posture points", False),
-    ("eaws.force_points", "EAWS action force points", False),
-    ("eaws.load_points", "EAWS load handling points", False),
-    ("eaws.total_points", "EAWS total points", False),
-    ("niosh.lifting_index", "NIOSH lifting index", False),
-    ("niosh.rwl_kg", "NIOSH recommended weight limit (kg)", True),
+    ("rula.score", N_("RULA worst sustained score"), False),
+    ("reba.score", N_("REBA worst sustained score"), False),
+    ("owas.class", N_("OWAS worst sustained category"), False),
+    ("eaws.posture_points", N_("EAWS posture points"), False),
+    ("eaws.force_points", N_("EAWS action force points"), False),
+    ("eaws.load_points", N_("EAWS load handling points"), False),
+    ("eaws.total_points", N_("EAWS total points"), False),
+    ("niosh.lifting_index", N_("NIOSH lifting index"), False),
+    ("niosh.rwl_kg", N_("NIOSH recommended weight limit (kg)"), True),
 )
+#: The scale each compared value's bars are drawn on: a method's own score range (RULA 1–7,
+#: REBA 1–15, OWAS 1–4), one scale for all EAWS points (at least to the red zone at 50), the
+#: lifting index at least to 3 (high risk), the RWL to the load constant 23 kg. Bars of one
+#: scale compare across rows; none is stretched to its own row's larger value.
+BAR_SCALES: dict[str, tuple[str, float]] = {
+    "rula.score": ("rula", 7.0),
+    "reba.score": ("reba", 15.0),
+    "owas.class": ("owas", 4.0),
+    "eaws.posture_points": ("eaws", 50.0),
+    "eaws.force_points": ("eaws", 50.0),
+    "eaws.load_points": ("eaws", 50.0),
+    "eaws.total_points": ("eaws", 50.0),
+    "niosh.lifting_index": ("li", 3.0),
+    "niosh.rwl_kg": ("rwl", 23.0),
+}
 #: Colours of action levels from harmless to urgent.
 LEVEL_COLOURS = ("#2b8a3e", "#94d82d", "#fab005", "#e8590c", "#c92a2a")
 #: Each method's lowest and highest action level (for the colours).
@@ -126,15 +143,18 @@ def warnings(a: Side, b: Side) -> list[str]:
     out = []
     if a.row.station_id != b.row.station_id:
         out.append(
-            f"A and B are recordings of different stations ({a.station.name} and "
-            f"{b.station.name}): a before/after comparison needs the same station"
+            _(
+                "A and B are recordings of different stations (%(a)s and %(b)s): a "
+                "before/after comparison needs the same station"
+            )
+            % {"a": a.station.name, "b": b.station.name}
         )
     ta = {t["name"] for t in a.result.get("tasks") or []}
     tb = {t["name"] for t in b.result.get("tasks") or []}
     if ta != tb:
         out.append(
-            f"A and B cover different tasks ({', '.join(sorted(ta)) or 'none'} and "
-            f"{', '.join(sorted(tb)) or 'none'}): the shares are over different work"
+            _("A and B cover different tasks (%(a)s and %(b)s): the shares are over different work")
+            % {"a": ", ".join(sorted(ta)) or _("none"), "b": ", ".join(sorted(tb)) or _("none")}
         )
     return out
 
@@ -271,9 +291,9 @@ def share_bars(
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" class="plot compare-bars" width="{width}" '
         f'height="{height}" viewBox="0 0 {width} {height}" role="img" {FONT} '
-        f'aria-label="{escape(title)}: share of time per action level, A and B">',
+        f'aria-label="{escape(title)}: {escape(_("share of time per action level"))}, A, B">',
         f'<text x="0" y="13" class="plot-title" font-weight="bold">{escape(title)}: '
-        "share of time per action level</text>",
+        f"{escape(_('share of time per action level'))}</text>",
     ]
     span = width - left - 10
     for i, (name, shares_) in enumerate((("A", a), ("B", b))):
@@ -305,31 +325,51 @@ def share_bars(
     return "".join(parts)
 
 
+def bar_scales(values: Sequence[dict[str, Any]]) -> dict[str, float]:
+    """Each value's scale end (:data:`BAR_SCALES`): the fixed end, or the largest value of its
+    group where one goes beyond it (all EAWS points share one scale)."""
+    top: dict[str, float] = {}
+    for v in values:
+        group, end = BAR_SCALES.get(v["key"], (v["key"], 0.0))
+        for x in (v["a"], v["b"]):
+            if isinstance(x, int | float) and not isinstance(x, bool):
+                end = max(end, abs(float(x)))
+        top[group] = max(top.get(group, 0.0), end)
+    return {v["key"]: max(top[BAR_SCALES.get(v["key"], (v["key"], 0.0))[0]], 1e-9) for v in values}
+
+
 def value_bars(values: Sequence[dict[str, Any]]) -> str:
-    """SVG: each compared value as two bars (A grey, B coloured better/worse), each row scaled
-    to its larger value."""
+    """SVG: each compared value as two bars (A grey, B coloured better/worse) on its method's
+    own scale (:func:`bar_scales`), whose end is written at the right."""
     width, left, bar, row_h, top = 560, 230, 10, 30, 20
     height = top + row_h * len(values) + 6
+    title = _("Scores and points (A grey, B: green better, red worse), each on its own scale")
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" class="plot compare-values" width="{width}" '
         f'height="{height}" viewBox="0 0 {width} {height}" role="img" {FONT} '
-        'aria-label="Scores and points, A and B">',
-        '<text x="0" y="13" font-weight="bold">Scores and points (A grey, B: green better, '
-        "red worse)</text>",
+        f'aria-label="{escape(_("Scores and points, A and B"))}">',
+        f'<text x="0" y="13" font-weight="bold">{escape(title)}</text>',
     ]
-    span = width - left - 50
+    span = width - left - 60
+    scales = bar_scales(values)
     for i, v in enumerate(values):
         y = top + i * row_h
         va = v["a"] if isinstance(v["a"], int | float) else 0.0
         vb = v["b"] if isinstance(v["b"], int | float) else 0.0
-        scale = max(abs(va), abs(vb), 1e-9)
+        scale = scales[v["key"]]
         colour = {"better": "#2b8a3e", "worse": "#c92a2a"}.get(v["verdict"], "#1d3557")
-        parts.append(f'<text x="0" y="{y + 14}">{escape(v["label"])}</text>')
+        parts.append(
+            f'<text x="0" y="{y + 14}">{escape(_(v["label"]))}</text>'
+            f'<line x1="{left + span}" y1="{y - 2}" x2="{left + span}" y2="{y + 2 * bar + 3}" '
+            f'stroke="#999"/><text class="scale-end" x="{left + span + 3}" y="{y + 14}" '
+            f'fill="#777" font-size="9">/ {scale:g}</text>'
+        )
         for j, (val, fill, shown) in enumerate(((va, "#adb5bd", v["a"]), (vb, colour, v["b"]))):
-            w = span * abs(val) / scale
+            w = span * min(abs(val) / scale, 1.0)
             yy = y + j * (bar + 1)
             parts.append(
-                f'<rect x="{left}" y="{yy}" width="{w:.1f}" height="{bar}" fill="{fill}"/>'
+                f'<rect x="{left}" y="{yy}" width="{w:.1f}" height="{bar}" fill="{fill}" '
+                f'data-scale="{scale:g}"/>'
                 f'<text x="{left + w + 4:.1f}" y="{yy + 9}">'
                 f"{escape('–' if shown is None else str(shown))}</text>"
             )

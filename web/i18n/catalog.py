@@ -48,12 +48,25 @@ def gettext(message: str) -> str:
     return translations(_language.get()).gettext(message)
 
 
+def N_(message: str) -> str:
+    """Mark ``message`` for extraction (``pybabel extract`` finds ``N_``) without translating
+    it here: it is stored or passed on in English and translated where it is shown."""
+    return message
+
+
 def ngettext(singular: str, plural: str, n: int) -> str:
     return translations(_language.get()).ngettext(singular, plural, n)
 
 
 def current() -> str:
     return _language.get()
+
+
+def use(language: str | None) -> None:
+    """Speak ``language`` for the rest of this request (its task's context; another request's
+    context is its own): the login sets it, so messages built before a page or PDF is
+    rendered (form errors, comparisons) come in the user's language too."""
+    _language.set(language if language in LANGUAGES else DEFAULT)
 
 
 @contextmanager

@@ -81,5 +81,12 @@ class Task(SQLModel, table=True):
     rapid_changes: bool = Field(default=False)
     #: RULA muscle use / REBA static or repeated activity; NULL: derived from the motion.
     muscle_use: bool | None = Field(default=None)
+    #: The lift's geometry measured at the workplace (NIOSH H, V at origin and destination,
+    #: cm; asymmetry A, degrees); NULL: not entered (the lift is read from the skeleton).
+    lift_h_origin_cm: float | None = Field(default=None)
+    lift_v_origin_cm: float | None = Field(default=None)
+    lift_h_destination_cm: float | None = Field(default=None)
+    lift_v_destination_cm: float | None = Field(default=None)
+    lift_a_deg: float | None = Field(default=None)
 
     station: Station | None = Relationship(back_populates="tasks")

@@ -15,7 +15,7 @@ from web.stations import service, text
 from web.stations.expert_inputs import TASK_FLAGS
 from web.stations.models import Station
 from web.stations.router import StationDep
-from web.stations.schemas import StationIn, StationUpdate
+from web.stations.schemas import LIFT_FIELDS, POSTURE_ANGLES, StationIn, StationUpdate
 
 pages = APIRouter(tags=["pages"], dependencies=LOGGED_IN, include_in_schema=False)
 
@@ -67,6 +67,8 @@ def _form(station: Station | None, values: dict[str, Any]) -> dict[str, Any]:
         "task_couplings": get_args(RebaCoupling),
         "task_load_patterns": get_args(LoadPattern),
         "task_flags": TASK_FLAG_LABELS,
+        "lift_fields": LIFT_FIELDS,
+        "posture_angles": POSTURE_ANGLES,
         "errors": {},
     }
 
@@ -95,7 +97,9 @@ async def station_create(request: Request, session: SessionDep, user: CurrentUse
 @pages.get("/stations/{station_id}", response_class=HTMLResponse)
 async def station_detail(request: Request, station: StationDep) -> Response:
     return render(
-        request, "stations/detail.html", {"station": station, "task_flags": TASK_FLAG_LABELS}
+        request,
+        "stations/detail.html",
+        {"station": station, "task_flags": TASK_FLAG_LABELS, "lift_fields": LIFT_FIELDS},
     )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from ergonomics.angles.body import ANGLE_FIELDS
 from ergonomics.inputs import LoadPattern, RebaCoupling
@@ -22,6 +22,16 @@ def _unique_names(items: list[TaskIn] | list[TargetPoint] | list[ReferencePostur
     doubles = sorted({n for n in names if names.count(n) > 1})
     if doubles:
         raise ValueError(f"names must be distinct; repeated: {', '.join(doubles)}")
+
+
+#: The lift geometry fields of a task: (field, label, upper limit); all or none are entered.
+LIFT_FIELDS: tuple[tuple[str, str, float], ...] = (
+    ("lift_v_origin_cm", "V at the origin (cm)", 300.0),
+    ("lift_h_origin_cm", "H at the origin (cm)", 200.0),
+    ("lift_v_destination_cm", "V at the destination (cm)", 300.0),
+    ("lift_h_destination_cm", "H at the destination (cm)", 200.0),
+    ("lift_a_deg", "A asymmetry (°)", 180.0),
+)
 
 
 class TaskIn(Input):
@@ -63,6 +73,34 @@ class TaskIn(Input):
         description="static (held > 1 min) or repeated (4/min or more) muscle use; none: "
         "derived from the motion",
     )
+    lift_v_origin_cm: float | None = Field(
+        default=None, ge=0, le=300, description="lift origin: hands' height above the floor, cm"
+    )
+    lift_h_origin_cm: float | None = Field(
+        default=None,
+        ge=0,
+        le=200,
+        description="lift origin: hands' horizontal distance from the ankles' midpoint, cm",
+    )
+    lift_v_destination_cm: float | None = Field(
+        default=None, ge=0, le=300, description="lift destination: hands' height, cm"
+    )
+    lift_h_destination_cm: float | None = Field(
+        default=None, ge=0, le=200, description="lift destination: horizontal distance, cm"
+    )
+    lift_a_deg: float | None = Field(
+        default=None, ge=0, le=180, description="lift asymmetry angle A, degrees"
+    )
+
+    @model_validator(mode="after")
+    def _lift_geometry_whole(self) -> TaskIn:
+        given = [f for f, _, _ in LIFT_FIELDS if getattr(self, f) is not None]
+        if given and len(given) != len(LIFT_FIELDS):
+            missing = [label for f, label, _ in LIFT_FIELDS if f not in given]
+            raise ValueError(
+                "the lift's origin and destination need every value; missing: " + ", ".join(missing)
+            )
+        return self
 
 
 class TargetPoint(Input):
@@ -83,6 +121,11 @@ class ReferencePosture(Input):
     @field_validator("angles_deg")
     @classmethod
     def _angles_in_range(cls, angles: dict[str, float]) -> dict[str, float]:
+        # "trunk_flexion" names trunk_flexion_deg (the unit is degrees anyway).
+        angles = {
+            (k if k in POSTURE_ANGLES or f"{k}_deg" not in POSTURE_ANGLES else f"{k}_deg"): v
+            for k, v in angles.items()
+        }
         unknown = [k for k in angles if k not in POSTURE_ANGLES]
         if unknown:
             raise ValueError(

@@ -1,0 +1,99 @@
+"""The methods and the engine's items in the words people read (the engine's keys are code).
+
+Standard names (RULA, REBA, OWAS, EAWS, NIOSH, ISO 11226, EN 1005-4), critical-posture items
+("RULA action level 3 or higher" for the engine's ``rula level >= 3``) and key-frame titles,
+each in the user's language (``web.i18n``).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
+
+#: The methods by their standard names.
+METHOD_NAMES = {
+    "rula": "RULA",
+    "reba": "REBA",
+    "owas": "OWAS",
+    "eaws": "EAWS",
+    "niosh": "NIOSH",
+    "kim": "KIM",
+    "iso11226": "ISO 11226",
+    "en1005_4": "EN 1005-4",
+}
+
+#: The engine's body-part and item names in words (marked for the catalogue).
+ITEM_WORDS = {
+    w: w
+    for w in (
+        N_("trunk flexion"),
+        N_("trunk inclination"),
+        N_("trunk asymmetry"),
+        N_("head inclination"),
+        N_("neck flexion"),
+        N_("upper arm elevation"),
+        N_("shoulder raised"),
+        N_("elbow extreme flexion"),
+        N_("kneeling or squatting"),
+        N_("upper arm elevation (worse side)"),
+        N_("knee flexion (worse side)"),
+        N_("conditional"),
+        N_("not recommended"),
+    )
+}
+
+_LEVEL = re.compile(r"^(\w+) level >= ([\d.]+)$")
+_QUALIFIED = re.compile(r"^(.*?) \((conditional|not recommended)\)$")
+
+
+def method_name(key: str) -> str:
+    """``en1005_4`` → ``EN 1005-4``; an unknown key as it is."""
+    return METHOD_NAMES.get(key, key)
+
+
+def item_words(method: str, item: str) -> str:
+    """A critical-posture item in words: ``rula level >= 3`` → "action level 3 or higher",
+    ``trunk flexion (conditional)`` → "trunk flexion (conditional)", translated."""
+    level = _LEVEL.match(item)
+    if level:
+        return _("action level %(level)s or higher") % {"level": f"{float(level[2]):g}"}
+    qualified = _QUALIFIED.match(item)
+    if qualified:
+        return f"{_(ITEM_WORDS.get(qualified[1], qualified[1]))} ({_(qualified[2])})"
+    return _(ITEM_WORDS.get(item, item))
+
+
+def key_frame_words(k: dict[str, Any]) -> str:
+    """What a stored key frame shows, without engine keys: "RULA action level 3 or higher",
+    "Reach mount: not reached"."""
+    if k.get("kind") == "reach":
+        target = str(k.get("label", "")).removeprefix("reach ").rsplit(":", 1)[0]
+        reached = "NOT" not in str(k.get("label", ""))
+        verdict = _("reached") if reached else _("not reached")
+        return _("Reach %(target)s: %(verdict)s") % {"target": target, "verdict": verdict}
+    if "method" in k:
+        return f"{method_name(str(k['method']))} {item_words(str(k['method']), str(k['item']))}"
+    return str(k.get("label", ""))
+
+
+#: The reference postures' angle names (``ergonomics.angles.body.ANGLE_FIELDS``) in words.
+ANGLE_WORDS = {
+    "trunk_flexion_deg": N_("trunk flexion"),
+    "trunk_inclination_deg": N_("trunk inclination"),
+    "trunk_lateral_bend_deg": N_("trunk lateral bend"),
+    "trunk_twist_deg": N_("trunk twist"),
+    "neck_flexion_deg": N_("neck flexion"),
+    "neck_lateral_bend_deg": N_("neck lateral bend"),
+    "neck_twist_deg": N_("neck twist"),
+    "head_inclination_deg": N_("head inclination"),
+    "upper_arm_flexion_deg": N_("upper arm flexion"),
+    "upper_arm_abduction_deg": N_("upper arm abduction"),
+    "upper_arm_elevation_deg": N_("upper arm elevation"),
+    "shoulder_raise_deg": N_("shoulder raise"),
+    "elbow_flexion_deg": N_("elbow flexion"),
+    "wrist_bend_deg": N_("wrist bend"),
+    "knee_flexion_deg": N_("knee flexion"),
+}
