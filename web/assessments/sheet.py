@@ -22,6 +22,7 @@ from typing import Any, Literal
 from ergonomics.inputs import FROM_FORCE
 from web.assessments import worksheets as ws
 from web.assessments.values import Accepts
+from web.i18n.catalog import N_
 from web.sessions.models import RecordingSession
 from web.stations.expert_inputs import TASK_FLAGS
 from web.stations.models import Station, Task
@@ -55,47 +56,47 @@ def _items(items: tuple[ws.Item, ...]) -> tuple[SheetField, ...]:
     return tuple(SheetField(i.key, i.label, editable=False) for i in items)
 
 
-RULA = "RULA (Rapid Upper Limb Assessment, McAtamney & Corlett 1993)"
-REBA = "REBA (Rapid Entire Body Assessment, Hignett & McAtamney 2000)"
-OWAS = "OWAS (Ovako Working Posture Analysis System, Karhu et al. 1977)"
-NIOSH = "NIOSH lifting equation (revised, Waters et al. 1993)"
-EAWS = "EAWS (Ergonomic Assessment Worksheet, Schaub et al. 2013)"
+RULA = N_("RULA (Rapid Upper Limb Assessment, McAtamney & Corlett 1993)")
+REBA = N_("REBA (Rapid Entire Body Assessment, Hignett & McAtamney 2000)")
+OWAS = N_("OWAS (Ovako Working Posture Analysis System, Karhu et al. 1977)")
+NIOSH = N_("NIOSH lifting equation (revised, Waters et al. 1993)")
+EAWS = N_("EAWS (Ergonomic Assessment Worksheet, Schaub et al. 2013)")
 POINTS = Accepts("float", 0.0, 1000.0)
 
 SECTIONS: tuple[Section, ...] = (
     Section(
-        "Workplace",
+        N_("Workplace"),
         (
-            SheetField("station.plant", "Plant", editable=False),
-            SheetField("station.line", "Line", editable=False),
-            SheetField("station.name", "Station", editable=False),
-            SheetField("station.cycle_time_s", "Cycle time", "s", editable=False),
-            SheetField("station.tasks", "Tasks (load, force, frequency)", editable=False),
+            SheetField("station.plant", N_("Plant"), editable=False),
+            SheetField("station.line", N_("Line"), editable=False),
+            SheetField("station.name", N_("Station"), editable=False),
+            SheetField("station.cycle_time_s", N_("Cycle time"), "s", editable=False),
+            SheetField("station.tasks", N_("Tasks (load, force, frequency)"), editable=False),
         ),
     ),
     Section(
-        "Worker",
+        N_("Worker"),
         (
-            SheetField("worker.code", "Worker code", editable=False),
-            SheetField("worker.stature_mm", "Stature", "mm", editable=False),
-            SheetField("worker.mass_kg", "Body mass", "kg", editable=False),
-            SheetField("worker.sex", "Sex", editable=False),
+            SheetField("worker.code", N_("Worker code"), editable=False),
+            SheetField("worker.stature_mm", N_("Stature"), "mm", editable=False),
+            SheetField("worker.mass_kg", N_("Body mass"), "kg", editable=False),
+            SheetField("worker.sex", N_("Sex"), editable=False),
         ),
     ),
     Section(
-        "Session",
+        N_("Session"),
         (
-            SheetField("session.file", "Recording", editable=False),
-            SheetField("session.duration_s", "Duration", "s", editable=False),
-            SheetField("session.sensors", "Sensors", editable=False),
-            SheetField("session.frames", "Frames", editable=False),
+            SheetField("session.file", N_("Recording"), editable=False),
+            SheetField("session.duration_s", N_("Duration"), "s", editable=False),
+            SheetField("session.sensors", N_("Sensors"), editable=False),
+            SheetField("session.frames", N_("Frames"), editable=False),
         ),
     ),
     Section(
         RULA,
         (
             *_items(ws.RULA_ITEMS[:-1]),
-            SheetField("rula.score", "RULA grand score (1–7)", accepts=Accepts("int", 1, 7)),
+            SheetField("rula.score", N_("RULA grand score (1–7)"), accepts=Accepts("int", 1, 7)),
             *_items(ws.RULA_ITEMS[-1:]),
         ),
     ),
@@ -103,7 +104,7 @@ SECTIONS: tuple[Section, ...] = (
         REBA,
         (
             *_items(ws.REBA_ITEMS[:-1]),
-            SheetField("reba.score", "REBA score (1–15)", accepts=Accepts("int", 1, 15)),
+            SheetField("reba.score", N_("REBA score (1–15)"), accepts=Accepts("int", 1, 15)),
             *_items(ws.REBA_ITEMS[-1:]),
         ),
     ),
@@ -111,7 +112,9 @@ SECTIONS: tuple[Section, ...] = (
         OWAS,
         (
             *_items(ws.OWAS_ITEMS[:-1]),
-            SheetField("owas.class", "OWAS action category (1–4)", accepts=Accepts("int", 1, 4)),
+            SheetField(
+                "owas.class", N_("OWAS action category (1–4)"), accepts=Accepts("int", 1, 4)
+            ),
             *_items(ws.OWAS_ITEMS[-1:]),
         ),
     ),
@@ -121,13 +124,13 @@ SECTIONS: tuple[Section, ...] = (
             *_items(ws.NIOSH_ITEMS[:-1]),
             SheetField(
                 "niosh.rwl_kg",
-                "NIOSH recommended weight limit (RWL)",
+                N_("NIOSH recommended weight limit (RWL)"),
                 "kg",
                 accepts=Accepts("float", 0.0, 23.0),
             ),
             SheetField(
                 "niosh.lifting_index",
-                "NIOSH lifting index (LI)",
+                N_("NIOSH lifting index (LI)"),
                 accepts=Accepts("float", 0.0, 100.0),
             ),
             *_items(ws.NIOSH_ITEMS[-1:]),
@@ -137,37 +140,41 @@ SECTIONS: tuple[Section, ...] = (
         EAWS,
         (
             *_items(ws.EAWS_ITEMS[:1]),
-            SheetField("eaws.posture_points", "EAWS section 1: postures (points)", accepts=POINTS),
             SheetField(
-                "eaws.force_points", "EAWS section 2: action forces (points)", accepts=POINTS
+                "eaws.posture_points", N_("EAWS section 1: postures (points)"), accepts=POINTS
+            ),
+            SheetField(
+                "eaws.force_points", N_("EAWS section 2: action forces (points)"), accepts=POINTS
             ),
             SheetField(
                 "eaws.load_points",
-                "EAWS section 3: manual materials handling (points)",
+                N_("EAWS section 3: manual materials handling (points)"),
                 accepts=POINTS,
             ),
             *_items(ws.EAWS_ITEMS[1:3]),
-            SheetField("eaws.total_points", "EAWS total points", accepts=POINTS),
+            SheetField("eaws.total_points", N_("EAWS total points"), accepts=POINTS),
             *_items(ws.EAWS_ITEMS[3:]),
         ),
     ),
     Section(
-        "Where the methods agree or disagree",
-        (SheetField("methods.agreement", "Verdicts compared", editable=False),),
+        N_("Where the methods agree or disagree"),
+        (SheetField("methods.agreement", N_("Verdicts compared"), editable=False),),
     ),
     Section(
-        "Reach",
-        (SheetField("reach.result", "Target points reached", accepts=Accepts("of")),),
+        N_("Reach"),
+        (SheetField("reach.result", N_("Target points reached"), accepts=Accepts("of")),),
     ),
     Section(
-        "Expert assessment",
+        N_("Expert assessment"),
         (
             SheetField(
                 "expert.rating",
-                "Rating",
+                N_("Rating"),
                 accepts=Accepts("choice", choices=("green", "yellow", "red")),
             ),
-            SheetField("expert.measures", "Measures proposed", accepts=Accepts(max_length=5000)),
+            SheetField(
+                "expert.measures", N_("Measures proposed"), accepts=Accepts(max_length=5000)
+            ),
         ),
     ),
 )

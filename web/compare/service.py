@@ -287,13 +287,14 @@ def share_bars(
     """SVG: the share of time per action level, session A above session B (stacked bars)."""
     width, left, bar, gap, top = 560, 40, 18, 6, 20
     legend = 16 * len(levels)
+    what = _("share of time per action level")
     height = top + 2 * (bar + gap) + 8 + legend
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" class="plot compare-bars" width="{width}" '
         f'height="{height}" viewBox="0 0 {width} {height}" role="img" {FONT} '
-        f'aria-label="{escape(title)}: {escape(_("share of time per action level"))}, A, B">',
+        f'aria-label="{escape(title)}: {escape(what)}, A, B">',
         f'<text x="0" y="13" class="plot-title" font-weight="bold">{escape(title)}: '
-        f"{escape(_('share of time per action level'))}</text>",
+        f"{escape(what)}</text>",
     ]
     span = width - left - 10
     for i, (name, shares_) in enumerate((("A", a), ("B", b))):
@@ -344,10 +345,11 @@ def value_bars(values: Sequence[dict[str, Any]]) -> str:
     width, left, bar, row_h, top = 560, 230, 10, 30, 20
     height = top + row_h * len(values) + 6
     title = _("Scores and points (A grey, B: green better, red worse), each on its own scale")
+    label = _("Scores and points, A and B")
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" class="plot compare-values" width="{width}" '
         f'height="{height}" viewBox="0 0 {width} {height}" role="img" {FONT} '
-        f'aria-label="{escape(_("Scores and points, A and B"))}">',
+        f'aria-label="{escape(label)}">',
         f'<text x="0" y="13" font-weight="bold">{escape(title)}</text>',
     ]
     span = width - left - 60

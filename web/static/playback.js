@@ -105,7 +105,7 @@
 
   function setPlaying(on) {
     playing = on; last = null;
-    play.textContent = on ? "Pause" : "Play";
+    play.textContent = on ? (play.dataset.pause || "Pause") : (play.dataset.play || "Play");
     root.dataset.state = on ? "playing" : "paused";
     if (on) {
       if (clock >= overview.duration_s) clock = 0;

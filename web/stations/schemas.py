@@ -9,6 +9,7 @@ from pydantic import Field, field_validator, model_validator
 
 from ergonomics.angles.body import ANGLE_FIELDS
 from ergonomics.inputs import LoadPattern, RebaCoupling
+from web.i18n.catalog import N_
 from web.schemas import Input, Name, Output, RoundTrip, ShortName, Versioned
 
 _MAX_COORD_M = 100.0
@@ -26,11 +27,11 @@ def _unique_names(items: list[TaskIn] | list[TargetPoint] | list[ReferencePostur
 
 #: The lift geometry fields of a task: (field, label, upper limit); all or none are entered.
 LIFT_FIELDS: tuple[tuple[str, str, float], ...] = (
-    ("lift_v_origin_cm", "V at the origin (cm)", 300.0),
-    ("lift_h_origin_cm", "H at the origin (cm)", 200.0),
-    ("lift_v_destination_cm", "V at the destination (cm)", 300.0),
-    ("lift_h_destination_cm", "H at the destination (cm)", 200.0),
-    ("lift_a_deg", "A asymmetry (°)", 180.0),
+    ("lift_v_origin_cm", N_("V at the origin (cm)"), 300.0),
+    ("lift_h_origin_cm", N_("H at the origin (cm)"), 200.0),
+    ("lift_v_destination_cm", N_("V at the destination (cm)"), 300.0),
+    ("lift_h_destination_cm", N_("H at the destination (cm)"), 200.0),
+    ("lift_a_deg", N_("A asymmetry (°)"), 180.0),
 )
 
 
