@@ -207,8 +207,9 @@ class LiftInput:
     The lift's geometry as measured at the workplace (NIOSH job analysis worksheet, Waters et
     al. 1994): ``v_origin_cm``/``v_destination_cm`` the hands' height above the floor,
     ``h_origin_cm``/``h_destination_cm`` their horizontal distance from the ankles' midpoint,
-    ``a_deg`` the asymmetry angle. All five entered, the lift is rated from them where the hand
-    trajectory shows none (instants entered or detected come first: they are measured).
+    ``a_deg`` the asymmetry angle. All five entered, the lift is rated from them: they belong to
+    this task, while a lift detected in the hand trajectory may be any hand movement of the
+    recording (reaching overhead and back reads as a lift too).
     """
 
     name: str = "lift"

@@ -97,3 +97,55 @@ ANGLE_WORDS = {
     "wrist_bend_deg": N_("wrist bend"),
     "knee_flexion_deg": N_("knee flexion"),
 }
+
+
+def value_words(value: object) -> str:
+    """A stored verdict in the user's language: a whole catalogue entry ("agree"), or a
+    label with its words after a colon ("3: investigation and change soon", "AC 2: ...",
+    "green (0–25): low risk, no action"), each part translated; anything else as it is."""
+    text = str(value)
+    whole = _(text)
+    if whole != text:
+        return whole
+    head, sep, tail = text.partition(": ")
+    if sep:
+        return f"{_(head)}: {_(tail)}"
+    return text
+
+
+_FUSED = re.compile(
+    r"^fused from (?P<sensors>.+?) with (?:registration (?P<id>\d+) of (?P<when>.+?)|known poses)"
+    r"(?:; left out \(no pose\): (?P<left>.+))?$"
+)
+_CAMERA = re.compile(
+    r"^camera (?P<sid>\S+), camera space, floor plane as up(?P<why> \(not fused.*)?$"
+)
+_WORLD = re.compile(r"^(?P<sid>\S+) \(world frame\)$")
+
+
+def skeleton_words(description: str) -> str:
+    """The stored description of an analysed skeleton (``web.analysis.engine``) in the
+    user's language; one of another form as it is."""
+    m = _FUSED.match(description)
+    if m:
+        text = (
+            _("fused from %(sensors)s with registration %(id)s of %(when)s")
+            % {"sensors": m["sensors"], "id": m["id"], "when": m["when"]}
+            if m["id"]
+            else _("fused from %(sensors)s with known poses") % {"sensors": m["sensors"]}
+        )
+        if m["left"]:
+            text += _("; left out (no pose): %(sensors)s") % {"sensors": m["left"]}
+        return text
+    m = _CAMERA.match(description)
+    if m:
+        text = _("camera %(sid)s, camera space, floor plane as up") % {"sid": m["sid"]}
+        if m["why"]:
+            text += " " + _(
+                "(not fused: no accepted registration of these cameras; register the rig)"
+            )
+        return text
+    m = _WORLD.match(description)
+    if m:
+        return _("%(sid)s (world frame)") % {"sid": m["sid"]}
+    return description

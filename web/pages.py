@@ -17,7 +17,13 @@ from web.errors import Conflict, Invalid
 from web.forms import FormInvalid
 from web.i18n import catalog
 from web.i18n.models import UserLanguage
-from web.method_names import ANGLE_WORDS, item_words, method_name
+from web.method_names import (
+    ANGLE_WORDS,
+    item_words,
+    method_name,
+    skeleton_words,
+    value_words,
+)
 
 
 def make_templates(directory: Path) -> Jinja2Templates:
@@ -30,6 +36,8 @@ def make_templates(directory: Path) -> Jinja2Templates:
     env.filters["method_name"] = method_name
     env.globals["item_words"] = item_words
     env.filters["first_upper"] = _first_upper
+    env.filters["value_words"] = value_words
+    env.filters["skeleton_words"] = skeleton_words
     env.globals["angle_words"] = ANGLE_WORDS
     catalog.install(env)
     return templates

@@ -13,6 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from tracking.body import BONES, Joint
+from web.i18n.catalog import gettext as _
 
 #: Text size and face on the ``<svg>`` itself: WeasyPrint does not apply page CSS inside SVG.
 FONT = 'font-size="11" font-family="DejaVu Sans, sans-serif"'
@@ -257,7 +258,8 @@ def skeleton_views(
         f'aria-label="{escape(title)}">',
         f'<text x="4" y="15" class="plot-title">{escape(title)}</text>',
     ]
-    for k, (axis, name) in enumerate(((forward, "side (facing right)"), (left, "front"))):
+    views = ((forward, _("side (facing right)")), (left, _("front")))
+    for k, (axis, name) in enumerate(views):
         x_mid = panel * k + panel / 2
 
         def proj(
@@ -292,7 +294,7 @@ def skeleton_views(
             parts.append(
                 f'<path d="M{tx - 5:.1f},{ty - 5:.1f}L{tx + 5:.1f},{ty + 5:.1f}'
                 f'M{tx - 5:.1f},{ty + 5:.1f}L{tx + 5:.1f},{ty - 5:.1f}" stroke="{PALETTE[2]}" '
-                f'stroke-width="2"><title>target</title></path>'
+                f'stroke-width="2"><title>{escape(_("target"))}</title></path>'
             )
     parts.append("</svg>")
     return "".join(parts)

@@ -190,7 +190,10 @@ def screen_lift(
     """NIOSH and EAWS section 3 screening of ``lift`` against the tracked hands."""
     t_s = angles.t_s
     h, v, a, mid = hand_geometry(positions, up, floor_offset_m)
-    if lift.origin_s is not None and lift.destination_s is not None:
+    if lift.has_geometry:  # measured at the workplace for this task: it comes first
+        pairs = []
+        how = "entered geometry"
+    elif lift.origin_s is not None and lift.destination_s is not None:
         pairs = [
             (
                 int(np.argmin(np.abs(t_s - lift.origin_s))),
@@ -231,8 +234,7 @@ def screen_lift(
             raise ValidationError(
                 f"lift {lift.name!r}: hands or ankles not tracked at the lift's origin/destination"
             )
-    else:  # no lift in the skeleton: the geometry entered at the station
-        how = "entered geometry (no lift found in the hand trajectory)"
+    else:  # the geometry entered with the task at the station
         geo = {
             "h_origin_cm": entered(float(lift.h_origin_cm or 0.0)),
             "v_origin_cm": entered(float(lift.v_origin_cm or 0.0)),
@@ -264,7 +266,7 @@ def screen_lift(
         posture: Sourced[float] = derived(
             kim_posture_points(angles, frame, kneel), "trunk posture at the origin"
         )
-    else:
+    else:  # no frame of the lift to read the trunk at
         posture = entered(kim.POSTURE_RATINGS["upright"], "default")
     ops = float(freq.value) * LIFTING_MINUTES.get(lift.duration, station.shift_min)
     points = eaws.load_handling_points(

@@ -81,7 +81,7 @@ def test_station_validation_says_what_was_wrong(expert: TestClient) -> None:
         "/api/stations", json={**STATION, "tasks": [{"name": "a"}, {"name": "a"}]}
     )
     assert doubled.json()["errors"] == [
-        {"loc": "tasks", "msg": "Value error, names must be distinct; repeated: a"}
+        {"loc": "tasks", "msg": "names must be distinct; repeated: a"}
     ]
     assert expert.get("/api/stations").json()["count"] == 0
 

@@ -1,8 +1,10 @@
-"""The audit log in sentences: who did what to which record, each change in words.
+"""The audit log in sentences: who did what to which record, each change in words, in the
+reader's language.
 
 ``{field: [old, new]}`` as stored reads as "RULA grand score (1–7): 7 (derived) → 5
 (entered)"; Python values never show (``None`` is "empty", ``False`` "no", a mapping its
-items, a list its items).
+items, a list its items). The stored summary ("sheet 3 (revision 1) of session 2") is English;
+in another language the sentence names the record by its kind and number.
 """
 
 from __future__ import annotations
@@ -10,63 +12,124 @@ from __future__ import annotations
 from typing import Any
 
 from web.audit.models import AuditEntry
+from web.i18n.catalog import DEFAULT, N_, current
+from web.i18n.catalog import gettext as _
+from web.method_names import ANGLE_WORDS, skeleton_words, value_words
 
-VERBS = {
-    "create": "created",
-    "update": "changed",
-    "delete": "deleted",
-    "finalize": "signed off",
-    "measure": "measured the segment lengths of",
-    "import": "imported",
+#: One sentence per action (whole sentences, so each language orders its words).
+SENTENCES = {
+    "create": N_("%(user)s created %(what)s."),
+    "update": N_("%(user)s changed %(what)s."),
+    "delete": N_("%(user)s deleted %(what)s."),
+    "finalize": N_("%(user)s signed off %(what)s."),
+    "measure": N_("%(user)s measured the segment lengths of %(what)s."),
+    "import": N_("%(user)s imported %(what)s."),
+    "analyse": N_("%(user)s analysed %(what)s."),
+    "revise": N_("%(user)s made a revision of %(what)s."),
+    "lock": N_("%(user)s locked %(what)s."),
+    "unlock": N_("%(user)s unlocked %(what)s."),
 }
+OTHER = N_("%(user)s: %(action)s %(what)s.")
 ENTITIES = {
-    "assessment": "sheet",
-    "station": "station",
-    "worker": "worker",
-    "recording_session": "session",
-    "rig_registration": "rig registration",
-    "app_user": "user",
+    "assessment": N_("sheet"),
+    "station": N_("station"),
+    "worker": N_("worker"),
+    "recording_session": N_("session"),
+    "rig_registration": N_("rig registration"),
+    "app_user": N_("user"),
+    "session_analysis": N_("analysis"),
 }
+#: The stored fields of stations, tasks, workers and sessions in words.
+FIELDS = {
+    "name": N_("name"),
+    "plant": N_("plant"),
+    "line": N_("line"),
+    "cycle_time_s": N_("cycle time (s)"),
+    "description": N_("description"),
+    "tasks": N_("tasks"),
+    "load_kg": N_("load (kg)"),
+    "force_n": N_("force (N)"),
+    "frequency_per_h": N_("frequency (/h)"),
+    "duration_s": N_("duration (s)"),
+    "coupling": N_("coupling"),
+    "load_pattern": N_("load pattern"),
+    "wrist_bend_deg": N_("wrist bend (°)"),
+    "muscle_use": N_("muscle use"),
+    "lift_h_origin_cm": N_("lift H at the origin (cm)"),
+    "lift_v_origin_cm": N_("lift V at the origin (cm)"),
+    "lift_h_destination_cm": N_("lift H at the destination (cm)"),
+    "lift_v_destination_cm": N_("lift V at the destination (cm)"),
+    "lift_a_deg": N_("lift asymmetry A (°)"),
+    "target_points": N_("target points"),
+    "reference_postures": N_("reference postures"),
+    "room_transform": N_("room transform"),
+    "code": N_("code"),
+    "stature_mm": N_("stature (mm)"),
+    "mass_kg": N_("body mass (kg)"),
+    "sex": N_("sex"),
+    "notes": N_("notes"),
+    "status": N_("status"),
+    "analysis": N_("analysis"),
+    "skeleton": N_("skeleton"),
+    "task_marks": N_("task marks"),
+    "x_m": "x (m)",
+    "y_m": "y (m)",
+    "z_m": "z (m)",
+    "angles_deg": N_("angles (°)"),
+}
+_PROVENANCES = {"measured", "derived", "entered", "default", "missing"}
 
 
 def words(value: Any) -> str:
     """A stored value as a person reads it."""
     if value is None or value == "":
-        return "empty"
+        return _("empty")
     if value is True:
-        return "yes"
+        return _("yes")
     if value is False:
-        return "no"
+        return _("no")
     if isinstance(value, float):
         return f"{value:g}"
     if isinstance(value, dict):
-        return "; ".join(f"{field_name(str(k))} {words(v)}" for k, v in value.items()) or "empty"
+        items = "; ".join(f"{field_name(str(k))} {words(v)}" for k, v in value.items())
+        return items or _("empty")
     if isinstance(value, list | tuple):
         if len(value) == 2 and isinstance(value[1], str) and value[1] in _PROVENANCES:
-            return f"{words(value[0])} ({value[1] if value[1] != 'missing' else 'to enter'})"
-        return ", ".join(words(v) for v in value) or "none"
+            source = value[1] if value[1] != "missing" else "to enter"
+            return f"{words(value[0])} ({_(source)})"
+        return ", ".join(words(v) for v in value) or _("none")
+    if isinstance(value, str):
+        return skeleton_words(value_words(value))
     return str(value)
-
-
-_PROVENANCES = {"measured", "derived", "entered", "default", "missing"}
 
 
 def field_name(key: str) -> str:
     """A stored field's name in words (a sheet field by its label)."""
-    from web.assessments.sheet import FIELDS
+    from web.assessments.sheet import FIELDS as SHEET_FIELDS
+    from web.stations.expert_inputs import TASK_FLAGS
 
     if key.startswith("fields."):
-        f = FIELDS.get(key.removeprefix("fields."))
+        f = SHEET_FIELDS.get(key.removeprefix("fields."))
         if f is not None:
-            return f.label
+            return _(f.label)
+    if key in FIELDS:
+        return _(FIELDS[key])
+    if key in TASK_FLAGS:
+        return _(TASK_FLAGS[key])
+    if key in ANGLE_WORDS:
+        return _(ANGLE_WORDS[key])
     return key.removeprefix("fields.").replace("_id", "").replace("_", " ").replace(".", " ")
 
 
 def sentence(e: AuditEntry) -> str:
-    """``eva changed sheet 3 (revision 1) of session 2.``"""
-    verb = VERBS.get(e.action, e.action)
-    what = e.summary or f"{ENTITIES.get(e.entity, e.entity)} {e.entity_id or ''}".strip()
-    return f"{e.username} {verb} {what}."
+    """``eva changed sheet 3 (revision 1) of session 2.`` (in English the stored summary
+    names the record; in another language its kind and number)."""
+    named = f"{_(ENTITIES.get(e.entity, e.entity))} {e.entity_id or ''}".strip()
+    what = (e.summary or named) if current() == DEFAULT else named
+    template = SENTENCES.get(e.action)
+    if template is None:
+        return _(OTHER) % {"user": e.username, "action": e.action, "what": what}
+    return _(template) % {"user": e.username, "what": what}
 
 
 def change_lines(e: AuditEntry) -> list[str]:

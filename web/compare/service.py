@@ -22,6 +22,7 @@ from web.assessments.sheet import analysis_fields
 from web.errors import Conflict, Invalid
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
+from web.method_names import value_words
 from web.plots import FONT
 from web.sessions.models import RecordingSession
 from web.stations.models import Station
@@ -288,6 +289,7 @@ def share_bars(
     width, left, bar, gap, top = 560, 40, 18, 6, 20
     legend = 16 * len(levels)
     what = _("share of time per action level")
+    words = {level: value_words(level) for level in levels}
     height = top + 2 * (bar + gap) + 8 + legend
     parts = [
         f'<svg xmlns="http://www.w3.org/2000/svg" class="plot compare-bars" width="{width}" '
@@ -306,7 +308,7 @@ def share_bars(
             if w > 0:
                 parts.append(
                     f'<rect x="{x:.1f}" y="{y}" width="{w:.1f}" height="{bar}" '
-                    f'fill="{_colour(level, level_range)}"><title>{name} {escape(level)}: '
+                    f'fill="{_colour(level, level_range)}"><title>{name} {escape(words[level])}: '
                     f"{100 * shares_.get(level, 0.0):.0f} %</title></rect>"
                 )
                 if w > 28:
@@ -320,7 +322,7 @@ def share_bars(
         parts.append(
             f'<rect x="{left}" y="{y + 16 * rank}" width="10" height="10" '
             f'fill="{_colour(level, level_range)}"/>'
-            f'<text x="{left + 14}" y="{y + 16 * rank + 9}">{escape(level[:80])}</text>'
+            f'<text x="{left + 14}" y="{y + 16 * rank + 9}">{escape(words[level][:80])}</text>'
         )
     parts.append("</svg>")
     return "".join(parts)

@@ -44,4 +44,46 @@ VOCABULARY: tuple[str, ...] = (
     # critical posture kinds
     N_("sustained"),
     N_("frequent"),
+    N_("per min"),
+    # the methods' verdicts compared
+    N_("agree"),
+    N_("disagree"),
+)
+
+#: The methods' own action words, as the engine stores them in level labels ("3: ...") and
+#: the sheet in its level fields: RULA action levels (McAtamney & Corlett 1993,
+#: ``ergonomics.methods.rula.ACTION_LEVEL_TEXT``), OWAS action categories (``owas.ACTION_TEXT``),
+#: REBA risk levels and actions (``reba.RISK``, ``web.assessments.worksheets.REBA_ACTION``),
+#: ISO 11226 / EN 1005-4 zones (``zones.ZONE_NAMES``), NIOSH LI and the EAWS traffic light.
+METHOD_WORDS: tuple[str, ...] = (
+    N_("acceptable if not maintained or repeated for long periods"),
+    N_("further investigation; change may be needed"),
+    N_("investigation and change soon"),
+    N_("investigate and change immediately"),
+    N_("normal posture, no action"),
+    N_("slightly harmful; corrective action in the near future"),
+    N_("distinctly harmful; corrective action as soon as possible"),
+    N_("extremely harmful; corrective action immediately"),
+    N_("negligible"),
+    N_("low"),
+    N_("medium"),
+    N_("high"),
+    N_("very high"),
+    N_("negligible risk, action none necessary (level 0)"),
+    N_("low risk, action may be necessary (level 1)"),
+    N_("medium risk, action necessary (level 2)"),
+    N_("high risk, action necessary soon (level 3)"),
+    N_("very high risk, action necessary now (level 4)"),
+    N_("acceptable"),
+    N_("conditionally acceptable"),
+    N_("not recommended"),
+    N_("nearly all workers can do the lift"),
+    N_("increased risk for some workers, redesign"),
+    N_("high risk for most workers, redesign now"),
+    N_("green (0–25)"),
+    N_("yellow (> 25–50)"),
+    N_("red (> 50)"),
+    N_("low risk, no action"),
+    N_("possible risk, redesign where possible"),
+    N_("high risk, action needed"),
 )
