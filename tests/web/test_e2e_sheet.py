@@ -4,7 +4,9 @@ nonsense is refused beside its field, a saved draft keeps the untouched fields' 
 the worksheet layout is on the page and in the PDF (pdftotext), the sheet is signed off with
 the visible button, the PDF carries the signature block, and the final sheet does not change
 after its station is edited. Once in English and once in German (the user's choice in the
-header), the same steps checked in the chosen language.
+header), the same steps checked in the chosen language. Besides: the score plots show their
+method's action levels on one time axis, the station form takes a lift's origin and
+destination, and compare warns when the two sessions are of different stations.
 """
 
 from __future__ import annotations
@@ -53,7 +55,8 @@ LAYOUT = (
 
 @pytest.fixture
 def demo(tmp_path: Path) -> Iterator[tuple[str, str, dict[str, Any]]]:
-    """The demo's database (one analysed session at the roof-antenna station) and its login,
+    """The demo's database (analysed sessions at the roof-antenna and screwing stations) and
+    its login,
     served by uvicorn on a loopback port; ``(url, password, ids)``."""
     rec = simulate_workshop(8.0)
     assert rec.truth is not None
@@ -62,8 +65,9 @@ def demo(tmp_path: Path) -> Iterator[tuple[str, str, dict[str, Any]]]:
         master=ids[0],
         sensors={s: SensorExtrinsics(rec.truth.sensors[s].cam_to_world) for s in ids},
     )
+    # The same walk also filed at another station: compare must say they are no pair.
     settings, seeded, password = seed_and_login(
-        tmp_path, {"Roof antenna": rec}, None, "", extrinsics.to_dict()
+        tmp_path, {"Roof antenna": rec, "Screwing": rec}, None, "", extrinsics.to_dict()
     )
     with BackgroundServer(create_app(settings)) as srv:
         url = srv.url.rstrip("/")
@@ -87,6 +91,66 @@ def row(page: Any, key: str) -> Any:
 
 def flat(text: str) -> str:
     return re.sub(r"\s+", " ", text)
+
+
+def check_plots(page: Any, _: Any) -> None:
+    """RULA, REBA and OWAS each on its own scale with its levels shaded and named, and every
+    timeline plot of the session on one time axis."""
+    for method, top in (
+        ("RULA", "AL 4 change immediately"),
+        ("REBA", "very high"),
+        ("OWAS", "AC 4 action immediately"),
+    ):
+        plot = page.locator(f"svg.plot[data-time-axis][aria-label^='{method} ']")
+        assert plot.count() == 1, method
+        band = plot.locator(f"g.level[data-level='{_(top)}']")
+        assert band.is_visible(), (method, _(top))
+        assert band.locator("text").inner_text() == _(top)
+    spans = {
+        (svg.get_attribute("data-x0"), svg.get_attribute("data-x1"))
+        for svg in page.locator("svg[data-time-axis]").all()
+    }
+    assert len(spans) == 1 and page.locator("svg[data-time-axis]").count() == 5, spans
+
+
+def check_lift_fields(page: Any, url: str, station_id: int, _: Any) -> None:
+    """The station form takes the lift's origin and destination: all five or none, a
+    decimal comma read, the detail page shows them."""
+    page.goto(f"{url}/stations/{station_id}/edit")
+    assert _("Lifts (NIOSH): origin and destination") in page.inner_text("#lift-geometry")
+    page.fill("#f-tasks-0-lift_v_origin_cm", "15,5")
+    page.fill("#f-tasks-0-lift_a_deg", "30")
+    page.click("main form button[type=submit]")
+    error = page.locator("#e-tasks-0-lift").inner_text()
+    assert _("V at the destination (cm)") in error, error
+    for key, value in (
+        ("h_origin_cm", "45"),
+        ("v_destination_cm", "110"),
+        ("h_destination_cm", "30"),
+    ):
+        page.fill(f"#f-tasks-0-lift_{key}", value)
+    page.click("main form button[type=submit]")
+    page.wait_for_url(re.compile(r"/stations/\d+$"))
+    row = page.locator("tr[data-lift-row='0']").inner_text()
+    assert "15.5" in row and "110.0" in row and "30.0" in row, row
+
+
+def check_compare(page: Any, url: str, sessions: dict[str, int], _: Any) -> None:
+    """Two sessions of different stations: compare says they are no before/after pair; the
+    value bars each end at their method's scale."""
+    a, b = sessions["Roof antenna"], sessions["Screwing"]
+    page.goto(f"{url}/sessions/compare?a={a}&b={b}")
+    warning = page.locator("[data-warning]").first.inner_text()
+    assert (
+        _(
+            "A and B are recordings of different stations (%(a)s and %(b)s): a before/after "
+            "comparison needs the same station"
+        )
+        % {"a": "Roof antenna", "b": "Screwing"}
+        == warning
+    )
+    ends = page.locator("svg.compare-values text.scale-end").all_inner_texts()
+    assert "/ 7" in ends and "/ 15" in ends and "/ 4" in ends, ends
 
 
 @pytest.mark.parametrize("language", ["en", "de"])
@@ -114,6 +178,7 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
                 "getComputedStyle(document.querySelector('svg.plot g.legend-item text')).fill"
             )
             assert colour == "rgb(0, 114, 178)", colour
+            check_plots(page, _)
             page.click("text=New assessment sheet")
             page.wait_for_url(re.compile(r"/assessments/\d+$"))
             sheet_url = page.url
@@ -135,11 +200,14 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             page.fill("#field-reba\\.score", "-3")
             page.fill("#field-eaws\\.total_points", "abc")
             page.click("#save-draft")
-            assert (
-                "out of range; expected a whole number from 1 to 15"
-                in row(page, "reba.score").inner_text()
-            )
-            assert '"abc" is not a number' in row(page, "eaws.total_points").inner_text()
+            rule = _("a whole number from %(lo)s to %(hi)s") % {"lo": "1", "hi": "15"}
+            out = _("%(value)s is out of range; expected %(rule)s") % {
+                "value": '"-3"',
+                "rule": rule,
+            }
+            assert out in row(page, "reba.score").inner_text()
+            nan = _("%(value)s is not a number") % {"value": '"abc"'}
+            assert nan in row(page, "eaws.total_points").inner_text()
             page.goto(sheet_url)
             assert _("derived") in row(page, "reba.score").inner_text()
 
@@ -157,6 +225,10 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             text = pdf_text(page, tmp_path, "draft.pdf")
             for item in LAYOUT:
                 assert flat(_(item)) in flat(text), _(item)
+            # The score plots in the PDF: each method's own levels, in the chosen language.
+            for band in ("AL 4 change immediately", "very high", "AC 4 action immediately"):
+                assert _(band) in text, _(band)
+            assert _("RULA grand score per frame, with its action levels") in flat(text)
             assert _("DRAFT: not signed off.") in text
 
             # Sign off with the visible button.
@@ -183,5 +255,8 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             assert page.inner_text("main") == final_main
             after = pdf_text(page, tmp_path, "after.pdf")
             assert "rebuilt" not in after and "Roof antenna" in after
+
+            check_lift_fields(page, url, seeded["stations"]["Battery assembly"], _)
+            check_compare(page, url, seeded["sessions"], _)
         finally:
             browser.close()

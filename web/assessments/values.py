@@ -19,6 +19,8 @@ import re
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from web.i18n.catalog import gettext as _
+
 Kind = Literal["int", "float", "text", "choice", "of"]
 
 _NUMBER = re.compile(r"^[+-]?(\d+([.,]\d*)?|[.,]\d+)$")
@@ -38,16 +40,22 @@ class Accepts:
     def describe(self) -> str:
         """The rule in words, for the hint beside the field and the error."""
         if self.kind == "int":
-            return f"a whole number from {self.lo:g} to {self.hi:g}"
+            return _("a whole number from %(lo)s to %(hi)s") % {
+                "lo": f"{self.lo:g}",
+                "hi": f"{self.hi:g}",
+            }
         if self.kind == "float":
             if self.hi is None:
-                return f"a number of at least {self.lo:g}"
-            return f"a number from {self.lo:g} to {self.hi:g}"
+                return _("a number of at least %(lo)s") % {"lo": f"{self.lo:g}"}
+            return _("a number from %(lo)s to %(hi)s") % {
+                "lo": f"{self.lo:g}",
+                "hi": f"{self.hi:g}",
+            }
         if self.kind == "choice":
-            return "one of " + ", ".join(self.choices)
+            return _("one of %(choices)s") % {"choices": ", ".join(_(c) for c in self.choices)}
         if self.kind == "of":
-            return '"k of n" target points (k ≤ n)'
-        return f"text of at most {self.max_length} characters"
+            return _('"k of n" target points (k ≤ n)')
+        return _("text of at most %(n)s characters") % {"n": self.max_length}
 
 
 class NotAccepted(ValueError):
@@ -58,7 +66,7 @@ def parse_number(raw: str) -> float:
     """``"60,5"`` or ``"60.5"`` → 60.5 (``NotAccepted`` for anything else)."""
     text = raw.strip().replace("\u2009", "").replace(" ", "")
     if not _NUMBER.match(text):
-        raise NotAccepted(f'"{raw}" is not a number')
+        raise NotAccepted(_("%(value)s is not a number") % {"value": f'"{raw}"'})
     return float(text.replace(",", "."))
 
 
@@ -67,30 +75,48 @@ def parse_entered(accepts: Accepts, raw: Any) -> Any:
     if raw is None or (isinstance(raw, str) and raw.strip() == ""):
         return None
     if isinstance(raw, bool):
-        raise NotAccepted(f"{raw!r} is not a value here; expected {accepts.describe()}")
+        raise NotAccepted(
+            _("%(value)s is not a value here; expected %(rule)s")
+            % {"value": repr(raw), "rule": accepts.describe()}
+        )
     if accepts.kind in ("int", "float"):
         number = parse_number(raw) if isinstance(raw, str) else float(raw)
         if not math.isfinite(number):
-            raise NotAccepted(f"expected {accepts.describe()}")
+            raise NotAccepted(_("expected %(rule)s") % {"rule": accepts.describe()})
         if accepts.kind == "int" and not number.is_integer():
-            raise NotAccepted(f"{_shown(raw)} is not a whole number; expected {accepts.describe()}")
+            raise NotAccepted(
+                _("%(value)s is not a whole number; expected %(rule)s")
+                % {"value": _shown(raw), "rule": accepts.describe()}
+            )
         if (accepts.lo is not None and number < accepts.lo) or (
             accepts.hi is not None and number > accepts.hi
         ):
-            raise NotAccepted(f"{_shown(raw)} is out of range; expected {accepts.describe()}")
+            raise NotAccepted(
+                _("%(value)s is out of range; expected %(rule)s")
+                % {"value": _shown(raw), "rule": accepts.describe()}
+            )
         return int(number) if accepts.kind == "int" else number
     text = str(raw).strip()
     if accepts.kind == "choice":
         if text.lower() not in accepts.choices:
-            raise NotAccepted(f'"{text}" is not a choice here; expected {accepts.describe()}')
+            raise NotAccepted(
+                _("%(value)s is not a choice here; expected %(rule)s")
+                % {"value": f'"{text}"', "rule": accepts.describe()}
+            )
         return text.lower()
     if accepts.kind == "of":
         match = _OF.match(text)
         if not match or int(match[1]) > int(match[2]) or int(match[2]) == 0:
-            raise NotAccepted(f'"{text}" is not a count; expected {accepts.describe()}')
+            raise NotAccepted(
+                _("%(value)s is not a count; expected %(rule)s")
+                % {"value": f'"{text}"', "rule": accepts.describe()}
+            )
         return f"{int(match[1])} of {int(match[2])}"
     if len(text) > accepts.max_length:
-        raise NotAccepted(f"too long ({len(text)} characters); expected {accepts.describe()}")
+        raise NotAccepted(
+            _("too long (%(n)s characters); expected %(rule)s")
+            % {"n": len(text), "rule": accepts.describe()}
+        )
     return text
 
 
