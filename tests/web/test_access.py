@@ -136,7 +136,7 @@ def test_admin_only_routes(app: FastAPI, expert: TestClient, admin: TestClient) 
     )
     assert made.status_code == 422
     assert made.json()["errors"] == [
-        {"loc": "password", "msg": "Value error, must have at least 10 characters"}
+        {"loc": "password", "msg": "must have at least 10 characters"}
     ]
     made = admin.post("/api/users", json={"username": "otto", "password": PASSWORD})
     assert made.status_code == 201 and "password_hash" not in made.json()

@@ -123,7 +123,7 @@ def test_station_form_shows_errors_and_saves(expert: TestClient) -> None:
     assert 'value="lift battery"' in shown.text  # what was typed is kept
     form |= {"target_points": "mount 0.1 0.2 1.5", "cycle_time_s": "70"}
     shown = expert.post("/stations", data=form)
-    assert shown.status_code == 422 and "valid number" in shown.text
+    assert shown.status_code == 422 and "&#34;12,5x&#34; is not a number" in shown.text
     form["tasks-0-load_kg"] = "12.5"
     form |= {"tasks-0-coupling": "fair", "tasks-0-seated": "true", "tasks-0-wrist_bend_deg": ""}
     form |= {"tasks-0-muscle_use": "true", "tasks-0-shock": "true"}

@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ergonomics.inputs import LiftInput
 from ergonomics.screening.lifting import detect_lifts, hand_geometry
 from ergonomics.synthetic import synthetic_positions
 from tracking.body import Joint
+from tracking.errors import ValidationError
 
 UP = np.array([0.0, 1.0, 0.0])
 
@@ -43,3 +45,19 @@ def test_detects_a_lift_between_two_rests() -> None:
     [(origin, destination)] = detect_lifts(mid, t, UP)
     assert height[origin] == 0.3 and height[destination] == 1.2
     assert detect_lifts(mid, t, UP, min_travel_m=1.0) == []
+
+
+def test_an_entered_lift_geometry_is_whole_and_in_range() -> None:
+    whole = {
+        "h_origin_cm": 40.0,
+        "v_origin_cm": 20.0,
+        "h_destination_cm": 35.0,
+        "v_destination_cm": 100.0,
+        "a_deg": 30.0,
+    }
+    assert LiftInput(name="module", weight_kg=12.0, **whole).has_geometry
+    assert not LiftInput(name="module", weight_kg=12.0).has_geometry
+    with pytest.raises(ValidationError, match=r"needs all of .*missing h_origin_cm"):
+        LiftInput(name="module", **{**whole, "h_origin_cm": None})
+    with pytest.raises(ValidationError, match=r"a_deg: expected 0\.\.180, got 200"):
+        LiftInput(name="module", **{**whole, "a_deg": 200.0})
