@@ -78,12 +78,12 @@ def test_frames_are_the_analysed_skeleton_on_the_plots_time_axis(
     ("query", "loc", "message"),
     [
         ({"start_s": "nan"}, "start_s", "finite number"),
-        ({"start_s": "-1"}, "start_s", "greater than or equal to 0"),
+        ({"start_s": "-1"}, "start_s", "must be at least 0"),
         ({"start_s": "99"}, "start_s", "after the skeleton's end"),
         ({"start_s": "2", "stop_s": "1"}, "stop_s", "must be after start_s"),
         ({"stop_s": "inf"}, "stop_s", "finite number"),
-        ({"step": "0"}, "step", "greater than or equal to 1"),
-        ({"step": "two"}, "step", "valid integer"),
+        ({"step": "0"}, "step", "must be at least 1"),
+        ({"step": "two"}, "step", '"two" is not a whole number'),
     ],
 )
 def test_bad_windows_are_422_with_the_reason(
