@@ -123,7 +123,7 @@ def test_workshop_flow(app: FastAPI, server: str, sim_recording_file: Path, tmp_
             page.fill("[name=tasks-0-load_kg]", "14")
             page.fill("#f-target_points", "antenna-mount 0.4 2.1 0.3")
             page.click("text=Save")
-            assert "greater than 0" in page.inner_text("main")  # the error beside its field
+            assert 'must be more than 0; got "-5"' in page.inner_text("main")  # beside its field
             page.fill("#f-cycle_time_s", "72")
             page.click("text=Save")
             page.wait_for_url(re.compile(r"/stations/\d+$"))
