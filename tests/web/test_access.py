@@ -135,9 +135,7 @@ def test_admin_only_routes(app: FastAPI, expert: TestClient, admin: TestClient) 
         "/api/users", json={"username": "otto", "role": "expert", "password": "short"}
     )
     assert made.status_code == 422
-    assert made.json()["errors"] == [
-        {"loc": "password", "msg": "must have at least 10 characters"}
-    ]
+    assert made.json()["errors"] == [{"loc": "password", "msg": "must have at least 10 characters"}]
     made = admin.post("/api/users", json={"username": "otto", "password": PASSWORD})
     assert made.status_code == 201 and "password_hash" not in made.json()
     assert login(app, "otto").get("/api/auth/me").json()["user"]["role"] == "expert"

@@ -101,11 +101,11 @@ def check_plots(page: Any, _: Any) -> None:
         ("REBA", "very high"),
         ("OWAS", "AC 4 action immediately"),
     ):
-        plot = page.locator(f"svg.plot[data-time-axis][aria-label^='{method} ']")
+        plot = page.locator(f"svg.plot[data-time-axis][aria-label^='{method}']")
         assert plot.count() == 1, method
         band = plot.locator(f"g.level[data-level='{_(top)}']")
         assert band.is_visible(), (method, _(top))
-        assert band.locator("text").inner_text() == _(top)
+        assert band.locator("text").text_content() == _(top)
     spans = {
         (svg.get_attribute("data-x0"), svg.get_attribute("data-x1"))
         for svg in page.locator("svg[data-time-axis]").all()
@@ -132,7 +132,7 @@ def check_lift_fields(page: Any, url: str, station_id: int, _: Any) -> None:
     page.click("main form button[type=submit]")
     page.wait_for_url(re.compile(r"/stations/\d+$"))
     row = page.locator("tr[data-lift-row='0']").inner_text()
-    assert "15.5" in row and "110.0" in row and "30.0" in row, row
+    assert row.split("\t")[1:] == ["15.5", "45", "110", "30", "30"], row
 
 
 def check_compare(page: Any, url: str, sessions: dict[str, int], _: Any) -> None:
@@ -141,15 +141,12 @@ def check_compare(page: Any, url: str, sessions: dict[str, int], _: Any) -> None
     a, b = sessions["Roof antenna"], sessions["Screwing"]
     page.goto(f"{url}/sessions/compare?a={a}&b={b}")
     warning = page.locator("[data-warning]").first.inner_text()
-    assert (
-        _(
-            "A and B are recordings of different stations (%(a)s and %(b)s): a before/after "
-            "comparison needs the same station"
-        )
-        % {"a": "Roof antenna", "b": "Screwing"}
-        == warning
-    )
-    ends = page.locator("svg.compare-values text.scale-end").all_inner_texts()
+    expected = _(
+        "A and B are recordings of different stations (%(a)s and %(b)s): a before/after "
+        "comparison needs the same station"
+    ) % {"a": "Roof antenna (rebuilt)", "b": "Screwing"}  # renamed above
+    assert warning == expected, warning
+    ends = page.locator("svg.compare-values text.scale-end").all_text_contents()
     assert "/ 7" in ends and "/ 15" in ends and "/ 4" in ends, ends
 
 
@@ -179,7 +176,7 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             )
             assert colour == "rgb(0, 114, 178)", colour
             check_plots(page, _)
-            page.click("text=New assessment sheet")
+            page.click(f"text={_('New assessment sheet')}")
             page.wait_for_url(re.compile(r"/assessments/\d+$"))
             sheet_url = page.url
             main = page.inner_text("main")
@@ -248,7 +245,7 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             # A station edit afterwards changes nothing on the final sheet.
             page.goto(f"{url}/stations/{seeded['stations']['Roof antenna']}/edit")
             page.fill("#f-name", "Roof antenna (rebuilt)")
-            page.click("text=Save")
+            page.click("main form button[type=submit]")
             page.wait_for_url(re.compile(r"/stations/\d+$"))
             assert "Roof antenna (rebuilt)" in page.inner_text("h1")
             page.goto(sheet_url)

@@ -10,6 +10,7 @@ from pydantic import Field, field_validator, model_validator
 from ergonomics.angles.body import ANGLE_FIELDS
 from ergonomics.inputs import LoadPattern, RebaCoupling
 from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
 from web.schemas import Input, Name, Output, RoundTrip, ShortName, Versioned
 
 _MAX_COORD_M = 100.0
@@ -22,7 +23,9 @@ def _unique_names(items: list[TaskIn] | list[TargetPoint] | list[ReferencePostur
     names = [i.name for i in items]
     doubles = sorted({n for n in names if names.count(n) > 1})
     if doubles:
-        raise ValueError(f"names must be distinct; repeated: {', '.join(doubles)}")
+        raise ValueError(
+            _("names must be distinct; repeated: %(names)s") % {"names": ", ".join(doubles)}
+        )
 
 
 #: The lift geometry fields of a task: (field, label, upper limit); all or none are entered.
@@ -95,11 +98,12 @@ class TaskIn(Input):
 
     @model_validator(mode="after")
     def _lift_geometry_whole(self) -> TaskIn:
-        given = [f for f, _, _ in LIFT_FIELDS if getattr(self, f) is not None]
+        given = [f for f, _label, _hi in LIFT_FIELDS if getattr(self, f) is not None]
         if given and len(given) != len(LIFT_FIELDS):
-            missing = [label for f, label, _ in LIFT_FIELDS if f not in given]
+            missing = [_(label) for f, label, _hi in LIFT_FIELDS if f not in given]
             raise ValueError(
-                "the lift's origin and destination need every value; missing: " + ", ".join(missing)
+                _("the lift's origin and destination need every value; missing: %(fields)s")
+                % {"fields": ", ".join(missing)}
             )
         return self
 
@@ -130,11 +134,14 @@ class ReferencePosture(Input):
         unknown = [k for k in angles if k not in POSTURE_ANGLES]
         if unknown:
             raise ValueError(
-                f"unknown angle name {', '.join(unknown)}; known: {', '.join(POSTURE_ANGLES)}"
+                _("unknown angle name %(names)s; known: %(known)s")
+                % {"names": ", ".join(unknown), "known": ", ".join(POSTURE_ANGLES)}
             )
         bad = [k for k, v in angles.items() if not -180 <= v <= 180]
         if bad:
-            raise ValueError(f"angles must lie in [-180, 180] degrees: {', '.join(bad)}")
+            raise ValueError(
+                _("angles must lie in [-180, 180] degrees: %(names)s") % {"names": ", ".join(bad)}
+            )
         return angles
 
 
@@ -157,15 +164,17 @@ class StationBase(Input):
         if values is None:
             return None
         if len(values) != 16:
-            raise ValueError(f"needs 16 numbers (a 4×4 matrix), got {len(values)}")
+            raise ValueError(_("needs 16 numbers (a 4×4 matrix), got %(n)s") % {"n": len(values)})
         m = np.asarray(values, dtype=float).reshape(4, 4)
         if not np.allclose(m[3], [0, 0, 0, 1], atol=1e-9):
-            raise ValueError(f"last row must be 0 0 0 1, got {' '.join(map(str, m[3]))}")
+            raise ValueError(
+                _("last row must be 0 0 0 1, got %(row)s") % {"row": " ".join(map(str, m[3]))}
+            )
         r = m[:3, :3]
         if not np.allclose(r.T @ r, np.eye(3), atol=1e-4) or np.linalg.det(r) < 0:
-            raise ValueError("the upper-left 3×3 must be a rotation (orthonormal, det +1)")
+            raise ValueError(_("the upper-left 3×3 must be a rotation (orthonormal, det +1)"))
         if np.abs(m[:3, 3]).max() > 1000:
-            raise ValueError("translation must be within ±1000 m")
+            raise ValueError(_("translation must be within ±1000 m"))
         return [float(v) for v in values]
 
     @field_validator("target_points", "reference_postures")

@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from web.i18n.catalog import gettext as _
+
 
 def _lines(text: str) -> list[tuple[int, str]]:
     return [(i, ln.strip()) for i, ln in enumerate(text.splitlines(), 1) if ln.strip()]
@@ -19,7 +21,9 @@ def _number(word: str, where: str) -> float:
     try:
         return float(word.replace(",", "."))
     except ValueError:
-        raise ValueError(f"{where}: {word!r} is not a number") from None
+        raise ValueError(
+            _("%(where)s: %(word)s is not a number") % {"where": where, "word": repr(word)}
+        ) from None
 
 
 def parse_points(text: str) -> list[dict[str, Any]]:
@@ -27,9 +31,11 @@ def parse_points(text: str) -> list[dict[str, Any]]:
     for n, line in _lines(text):
         words = line.rsplit(maxsplit=3)
         if len(words) != 4:
-            raise ValueError(f"line {n}: expected 'name x y z', got {line!r}")
+            raise ValueError(
+                _("line %(n)s: expected 'name x y z', got %(line)s") % {"n": n, "line": repr(line)}
+            )
         name, *xyz = words
-        x, y, z = (_number(w, f"line {n}") for w in xyz)
+        x, y, z = (_number(w, _("line %(n)s") % {"n": n}) for w in xyz)
         points.append({"name": name, "x_m": x, "y_m": y, "z_m": z})
     return points
 
@@ -43,13 +49,19 @@ def parse_postures(text: str) -> list[dict[str, Any]]:
     for n, line in _lines(text):
         name, colon, rest = line.partition(":")
         if not colon or not name.strip():
-            raise ValueError(f"line {n}: expected 'name: angle=degrees, ...', got {line!r}")
+            raise ValueError(
+                _("line %(n)s: expected 'name: angle=degrees, ...', got %(line)s")
+                % {"n": n, "line": repr(line)}
+            )
         angles: dict[str, float] = {}
         for item in filter(None, (s.strip() for s in rest.split(","))):
             key, eq, value = item.partition("=")
             if not eq or not key.strip():
-                raise ValueError(f"line {n}: expected 'angle=degrees', got {item!r}")
-            angles[key.strip()] = _number(value.strip(), f"line {n}")
+                raise ValueError(
+                    _("line %(n)s: expected 'angle=degrees', got %(item)s")
+                    % {"n": n, "item": repr(item)}
+                )
+            angles[key.strip()] = _number(value.strip(), _("line %(n)s") % {"n": n})
         postures.append({"name": name.strip(), "angles_deg": angles})
     return postures
 
@@ -65,7 +77,7 @@ def parse_transform(text: str) -> list[float] | None:
     words = text.replace(",", " ").split()
     if not words:
         return None
-    return [_number(w, f"value {i}") for i, w in enumerate(words, 1)]
+    return [_number(w, _("value %(i)s") % {"i": i}) for i, w in enumerate(words, 1)]
 
 
 def format_transform(values: Sequence[float] | None) -> str:
