@@ -27,6 +27,11 @@ def _got(value: Any) -> str:
     return f'"{text[:60]}{"…" if len(text) > 60 else ""}"'
 
 
+def _limit(value: Any) -> str:
+    """A bound as people write it: 0 for 0.0, 1000 for 1000.0."""
+    return f"{value:g}" if isinstance(value, int | float) else str(value)
+
+
 def in_words(error: dict[str, Any]) -> str:
     """One pydantic error dict (``type``, ``msg``, ``input``, ``ctx``) as a sentence."""
     kind = str(error.get("type", ""))
@@ -45,22 +50,22 @@ def in_words(error: dict[str, Any]) -> str:
         return _("%(value)s is neither yes nor no") % {"value": _got(value)}
     if kind == "greater_than_equal":
         return _("must be at least %(limit)s; got %(value)s") % {
-            "limit": ctx.get("ge"),
+            "limit": _limit(ctx.get("ge")),
             "value": _got(value),
         }
     if kind == "greater_than":
         return _("must be more than %(limit)s; got %(value)s") % {
-            "limit": ctx.get("gt"),
+            "limit": _limit(ctx.get("gt")),
             "value": _got(value),
         }
     if kind == "less_than_equal":
         return _("must be at most %(limit)s; got %(value)s") % {
-            "limit": ctx.get("le"),
+            "limit": _limit(ctx.get("le")),
             "value": _got(value),
         }
     if kind == "less_than":
         return _("must be less than %(limit)s; got %(value)s") % {
-            "limit": ctx.get("lt"),
+            "limit": _limit(ctx.get("lt")),
             "value": _got(value),
         }
     if kind == "string_too_short":
