@@ -161,3 +161,23 @@ def test_the_pages_stay_english_for_an_english_user(pages: tuple[TestClient, lis
         r = client.get(url)
         assert r.status_code == 200 and '<html lang="en">' in r.text, url
     assert "Lifts (NIOSH): origin and destination" in client.get(urls[4]).text
+
+
+#: The engine's keys, which no page may show (standard names and words instead).
+ENGINE_KEYS = re.compile(r"en1005_4|iso11226|wrist_twist|force_load|muscle_use|level >=|_deg\b")
+
+
+@pytest.mark.parametrize("language", ["en", "de"])
+def test_no_page_shows_the_engines_keys(pages: tuple[TestClient, list[str]], language: str) -> None:
+    client, urls = pages
+    choose(client, language)
+    for url in urls:
+        page = client.get(url).text
+        shown = [t for t in visible(page) if ENGINE_KEYS.search(t)]
+        # key-frame titles and plot labels are SVG text: visible too
+        shown += re.findall(
+            r"<text[^>]*>([^<]*(?:en1005_4|iso11226|level &gt;=)[^<]*)</text>", page
+        )
+        assert not shown, (url, shown)
+    session_page = client.get(urls[8]).text
+    assert "EN 1005-4" in session_page or "ISO 11226" in session_page  # critical postures

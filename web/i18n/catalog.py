@@ -85,3 +85,12 @@ def install(env: Environment) -> None:
     env.install_gettext_callables(gettext, ngettext, newstyle=True)  # type: ignore[attr-defined]
     env.globals["languages"] = LANGUAGES
     env.globals["language"] = current
+    env.globals["js_words"] = js_words
+
+
+def js_words() -> dict[str, str]:
+    """The scripts' words (``web.i18n.words.JS_WORDS``) in the current language, by their
+    English."""
+    from web.i18n.words import JS_WORDS
+
+    return {w: gettext(w) for w in JS_WORDS}

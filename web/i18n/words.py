@@ -87,3 +87,42 @@ METHOD_WORDS: tuple[str, ...] = (
     N_("possible risk, redesign where possible"),
     N_("high risk, action needed"),
 )
+
+#: What the pages' scripts write (``/static/*.js``), handed to them translated as JSON in
+#: every page (``<script type="application/json" id="ui-words">``); ``{0}``, ``{1}`` are
+#: filled in by the script.
+JS_WORDS: tuple[str, ...] = (
+    N_("Not recording."),
+    N_("Recording: {0} s, {1} frames ({2} with a person)"),
+    N_(", task open: {0}"),
+    N_("Station {0} (the recording's)"),
+    N_("Station {0} (selected)"),
+    N_(", task {0}"),
+    N_("No station"),
+    N_("Not in the station's data, so defaults: {0}."),
+    N_("Load scored (kg)"),
+    N_("Force (N)"),
+    N_("Connection lost, retrying…"),
+    N_("Live, frame {0}."),
+    N_("Fusion service not available."),
+    N_("Storing and analysing…"),
+    N_("Session {0}"),
+    N_("Stored as "),
+    N_("State:"),
+    N_("idle"),
+    N_("capturing"),
+    N_("registering"),
+    N_("done"),
+    N_("failed"),
+    N_("{0} frames"),
+    N_(", played at their full rate in windows of {0} s"),
+    N_("{0} s / {1} s, frame {2}"),
+    N_("Playback not available: {0}"),
+    N_("top view, 1 m grid"),
+    N_("oblique view"),
+    N_("play back from the key frame"),
+    N_("measured"),
+    N_("derived"),
+    N_("entered"),
+    N_("default"),
+)
