@@ -67,8 +67,9 @@ def test_frames_are_the_analysed_skeleton_on_the_plots_time_axis(
     page = expert.get(f"/sessions/{row['id']}").text
     assert 'id="playback"' in page and f'data-n-frames="{n}"' in page
     assert '<script src="/static/skeleton.js"' in page and "/static/playback.js" in page
-    assert page.count('data-time-axis="analysis"') == 2  # angles and scores
-    assert page.count('data-time-axis="recording"') == 1  # tracked share
+    # One time axis: tracked share, angles and the RULA, REBA and OWAS scores.
+    assert page.count('data-time-axis="analysis"') == 5
+    assert page.count('data-time-axis="recording"') == 0
     assert page.count("<tr data-t=") == len(a["result"]["critical"])
     for script in ("skeleton.js", "playback.js", "live.js"):
         assert expert.get(f"/static/{script}").status_code == 200

@@ -8,7 +8,7 @@
 (function () {
   const root = document.getElementById("live");
   const W = (() => { try { return JSON.parse(document.getElementById("ui-words").textContent); } catch (e) { return {}; } })();
-  const t = (s, ...a) => (W[s] || s).replace(/\{(\d)\}/g, (m, i) => String(a[Number(i)]));
+  const say = (s, ...a) => (W[s] || s).replace(/\{(\d)\}/g, (m, i) => String(a[Number(i)]));
   if (!root) return;
   const $ = (id) => document.getElementById(id);
   const bones = JSON.parse(root.dataset.bones);
@@ -38,10 +38,10 @@
   function showRecording(r) {
     const section = $("recorder");
     section.dataset.state = r.state;
-    if (r.state !== "recording") { $("rec-state").textContent = t("Not recording."); return; }
-    $("rec-state").textContent = t("Recording: {0} s, {1} frames ({2} with a person)",
+    if (r.state !== "recording") { $("rec-state").textContent = say("Not recording."); return; }
+    $("rec-state").textContent = say("Recording: {0} s, {1} frames ({2} with a person)",
       r.elapsed_s.toFixed(1), r.frames, r.frames_with_person) +
-      (r.open_task ? t(", task open: {0}", r.open_task) : "") + (r.problem ? " — " + r.problem : "");
+      (r.open_task ? say(", task open: {0}", r.open_task) : "") + (r.problem ? " — " + r.problem : "");
     $("rec-marks").replaceChildren(...r.marks.map((m) =>
       text("li", m.name + ": " + m.start_s.toFixed(1) + "–" + m.end_s.toFixed(1) + " s")));
   }
@@ -50,13 +50,13 @@
   function showInputs(inp) {
     const row = (what, v) => { const tr = document.createElement("tr");
       tr.dataset.provenance = v.provenance;
-      tr.append(text("th", what), text("td", String(v.value)), text("td", t(v.provenance)), text("td", v.note));
+      tr.append(text("th", what), text("td", String(v.value)), text("td", say(v.provenance)), text("td", v.note));
       return tr; };
-    const where = inp.station ? t(inp.source === "recording" ? "Station {0} (the recording's)" :
-      "Station {0} (selected)", inp.station.name) + (inp.task ? t(", task {0}", inp.task) : "") : t("No station");
-    $("live-inputs-station").textContent = where + ". " + t("Not in the station's data, so defaults: {0}.", inp.defaults);
+    const where = inp.station ? say(inp.source === "recording" ? "Station {0} (the recording's)" :
+      "Station {0} (selected)", inp.station.name) + (inp.task ? say(", task {0}", inp.task) : "") : say("No station");
+    $("live-inputs-station").textContent = where + ". " + say("Not in the station's data, so defaults: {0}.", inp.defaults);
     const table = $("live-inputs");
-    table.replaceChildren(table.rows[0], row(t("Load scored (kg)"), inp.load_kg), row(t("Force (N)"), inp.force_n));
+    table.replaceChildren(table.rows[0], row(say("Load scored (kg)"), inp.load_kg), row(say("Force (N)"), inp.force_n));
   }
 
   let source = null;
@@ -66,7 +66,7 @@
     source = new EventSource("/api/live/stream" + (station ? "?station_id=" + encodeURIComponent(station) : ""));
     source.onmessage = onFrame;
     source.addEventListener("problem", onProblem);
-    source.onerror = () => { $("live-status").textContent = t("Connection lost, retrying…"); };
+    source.onerror = () => { $("live-status").textContent = say("Connection lost, retrying…"); };
   }
   $("rec-station").addEventListener("change", connect);
 
@@ -75,11 +75,11 @@
     count += 1;
     $("live-count").textContent = String(count);
     $("live-persons").textContent = String(data.persons.length);
-    $("live-status").textContent = t("Live, frame {0}.", data.frame);
+    $("live-status").textContent = say("Live, frame {0}.", data.frame);
     $("live-alert").hidden = true;
     const persons = labelled(data.persons);
-    S.draw(top, topView, persons, bones, t("top view, 1 m grid"));
-    S.draw(oblique, obliqueView, persons, bones, t("oblique view"));
+    S.draw(top, topView, persons, bones, say("top view, 1 m grid"));
+    S.draw(oblique, obliqueView, persons, bones, say("oblique view"));
     scores(data.persons);
     if (data.inputs) showInputs(data.inputs);
     showRecording(data.recording);
@@ -87,7 +87,7 @@
   function onProblem(e) {
     const alert = $("live-alert");
     alert.textContent = JSON.parse(e.data).problem; alert.hidden = false;
-    $("live-status").textContent = t("Fusion service not available.");
+    $("live-status").textContent = say("Fusion service not available.");
   }
   connect();
 
@@ -113,11 +113,11 @@
     if (r) showRecording(r);
   });
   $("rec-stop-button").addEventListener("click", async () => {
-    $("rec-result").textContent = t("Storing and analysing…");
+    $("rec-result").textContent = say("Storing and analysing…");
     const r = await call("/api/live/recording/stop");
     if (!r) return;
     showRecording({ state: "idle" });
-    const a = text("a", t("Session {0}", r.id)); a.href = "/sessions/" + r.id;
-    $("rec-result").replaceChildren(text("span", t("Stored as ")), a, text("span", "."));
+    const a = text("a", say("Session {0}", r.id)); a.href = "/sessions/" + r.id;
+    $("rec-result").replaceChildren(text("span", say("Stored as ")), a, text("span", "."));
   });
 })();

@@ -8,7 +8,7 @@
   const root = document.getElementById("playback");
   if (!root) return;
   const W = (() => { try { return JSON.parse(document.getElementById("ui-words").textContent); } catch (e) { return {}; } })();
-  const t = (s, ...a) => (W[s] || s).replace(/\{(\d)\}/g, (m, i) => String(a[Number(i)]));
+  const say = (s, ...a) => (W[s] || s).replace(/\{(\d)\}/g, (m, i) => String(a[Number(i)]));
   const $ = (id) => document.getElementById(id);
   const S = window.ErgotrackSkeleton;
   const SVG = "http://www.w3.org/2000/svg";
@@ -79,10 +79,10 @@
     shownT = Math.max(0, Math.min(t, overview.duration_s));
     const d = answerAt(shownT), j = frameAt(d, shownT), ft = d.t_s[j];
     const person = [{ joints: d.joints[j], label: ft.toFixed(2) + " s" }];
-    S.draw(top, views.top, person, d.bones, t("top view, 1 m grid"));
-    S.draw(side, views.side, person, d.bones, t("oblique view"));
+    S.draw(top, views.top, person, d.bones, say("top view, 1 m grid"));
+    S.draw(side, views.side, person, d.bones, say("oblique view"));
     scrub.value = String(shownT);
-    $("pb-time").textContent = t("{0} s / {1} s, frame {2}", ft.toFixed(2), overview.duration_s.toFixed(2), d.index[j]);
+    $("pb-time").textContent = say("{0} s / {1} s, frame {2}", ft.toFixed(2), overview.duration_s.toFixed(2), d.index[j]);
     root.dataset.frame = String(d.index[j]);
     root.dataset.time = ft.toFixed(3);
     root.dataset.rate = d.step === 1 ? "full" : "overview";
@@ -129,12 +129,12 @@
     const n = Number(root.dataset.nFrames) || 1, max = Number(root.dataset.maxFrames) || MAX;
     overview = await fetchFrames("step=" + Math.max(1, Math.ceil(n / max)));
     views = viewsFor(overview.joints);
-    let how = t("{0} frames", overview.n_frames);
+    let how = say("{0} frames", overview.n_frames);
     if (overview.step > 1) {
       // Windows of at most 80 % of a request at the recording's mean rate (bursts stay below it).
       const rate = (overview.n_frames - 1) / Math.max(overview.duration_s, 1e-3);
       windowS = Math.max(1, Math.floor((0.8 * max) / rate));
-      how += t(", played at their full rate in windows of {0} s", windowS);
+      how += say(", played at their full rate in windows of {0} s", windowS);
     }
     scrub.max = String(overview.duration_s); scrub.disabled = false; play.disabled = false;
     $("pb-status").textContent = overview.skeleton + "; " + overview.frame + "; " + how + ".";
@@ -155,7 +155,7 @@
   }
   for (const row of document.querySelectorAll("table.critical tr[data-t]")) {
     row.classList.add("seekable");
-    row.title = t("play back from the key frame");
+    row.title = say("play back from the key frame");
     row.addEventListener("click", () => {
       if (!overview) return;
       setPlaying(false); seek(Number(row.dataset.t));
@@ -171,5 +171,5 @@
       input.value = Number(root.dataset.time || 0).toFixed(2);
     });
   }
-  load().catch((err) => { $("pb-status").textContent = t("Playback not available: {0}", err); });
+  load().catch((err) => { $("pb-status").textContent = say("Playback not available: {0}", err); });
 })();

@@ -5,7 +5,7 @@
   const PAIR_SAMPLES_NEEDED = 90; // tracking.services.fusion_service.PAIR_SAMPLES_NEEDED
   const wizard = document.getElementById("wizard");
   const W = (() => { try { return JSON.parse(document.getElementById("ui-words").textContent); } catch (e) { return {}; } })();
-  const t = (s, ...a) => (W[s] || s).replace(/\{(\d)\}/g, (m, i) => String(a[Number(i)]));
+  const say = (s, ...a) => (W[s] || s).replace(/\{(\d)\}/g, (m, i) => String(a[Number(i)]));
   if (!wizard) return;
   const $ = (id) => document.getElementById(id);
   const text = (tag, value) => { const e = document.createElement(tag); e.textContent = value; return e; };
@@ -23,7 +23,7 @@
 
   function show(reg) {
     wizard.dataset.state = reg.state;
-    $("wizard-state").replaceChildren(text("span", t("State:") + " "), text("strong", t(reg.state)),
+    $("wizard-state").replaceChildren(text("span", say("State:") + " "), text("strong", say(reg.state)),
       text("span", reg.failure ? ": " + reg.failure : ""));
     const p = reg.progress;
     if (p) {
