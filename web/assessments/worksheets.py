@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ergonomics.methods import owas, reba, rula
+from web.i18n.catalog import N_
 
 
 @dataclass(frozen=True)
@@ -39,63 +40,63 @@ class Item:
 
 
 RULA_ITEMS: tuple[Item, ...] = (
-    Item("rula.upper_arm", "A1 Upper arm position", "upper_arm"),
-    Item("rula.lower_arm", "A2 Lower arm position", "lower_arm"),
-    Item("rula.wrist", "A3 Wrist position", "wrist"),
-    Item("rula.wrist_twist", "A4 Wrist twist", "wrist_twist"),
-    Item("rula.posture_a", "A5 Posture score A (Table A)", "posture_a"),
-    Item("rula.muscle_use", "A6/B13 Muscle use", "muscle_use"),
-    Item("rula.force_load", "A7/B14 Force/load", "force_load"),
-    Item("rula.score_c", "A8 Wrist and arm score (score C)", "score_c"),
-    Item("rula.neck", "B9 Neck position", "neck"),
-    Item("rula.trunk", "B10 Trunk position", "trunk"),
-    Item("rula.legs", "B11 Legs", "legs"),
-    Item("rula.posture_b", "B12 Posture score B (Table B)", "posture_b"),
-    Item("rula.score_d", "B15 Neck, trunk and leg score (score D)", "score_d"),
-    Item("rula.grand_table_c", "Grand score from Table C (score C × score D)", "@score"),
-    Item("rula.action_level", "RULA action level"),
+    Item("rula.upper_arm", N_("A1 Upper arm position"), "upper_arm"),
+    Item("rula.lower_arm", N_("A2 Lower arm position"), "lower_arm"),
+    Item("rula.wrist", N_("A3 Wrist position"), "wrist"),
+    Item("rula.wrist_twist", N_("A4 Wrist twist"), "wrist_twist"),
+    Item("rula.posture_a", N_("A5 Posture score A (Table A)"), "posture_a"),
+    Item("rula.muscle_use", N_("A6/B13 Muscle use"), "muscle_use"),
+    Item("rula.force_load", N_("A7/B14 Force/load"), "force_load"),
+    Item("rula.score_c", N_("A8 Wrist and arm score (score C)"), "score_c"),
+    Item("rula.neck", N_("B9 Neck position"), "neck"),
+    Item("rula.trunk", N_("B10 Trunk position"), "trunk"),
+    Item("rula.legs", N_("B11 Legs"), "legs"),
+    Item("rula.posture_b", N_("B12 Posture score B (Table B)"), "posture_b"),
+    Item("rula.score_d", N_("B15 Neck, trunk and leg score (score D)"), "score_d"),
+    Item("rula.grand_table_c", N_("Grand score from Table C (score C × score D)"), "@score"),
+    Item("rula.action_level", N_("RULA action level")),
 )
 REBA_ITEMS: tuple[Item, ...] = (
-    Item("reba.trunk", "A1 Trunk", "trunk"),
-    Item("reba.neck", "A2 Neck", "neck"),
-    Item("reba.legs", "A3 Legs", "legs"),
-    Item("reba.table_a", "A4 Posture score (Table A)", "table_a"),
-    Item("reba.load", "A5 Load/force", "load"),
-    Item("reba.score_a", "A6 Score A", "score_a"),
-    Item("reba.upper_arm", "B7 Upper arm", "upper_arm"),
-    Item("reba.lower_arm", "B8 Lower arm", "lower_arm"),
-    Item("reba.wrist", "B9 Wrist", "wrist"),
-    Item("reba.table_b", "B10 Posture score (Table B)", "table_b"),
-    Item("reba.coupling", "B11 Coupling", "coupling"),
-    Item("reba.score_b", "B12 Score B", "score_b"),
-    Item("reba.table_c", "C Table C (score A × score B)", "table_c"),
-    Item("reba.activity", "Activity score", "activity"),
-    Item("reba.risk", "REBA risk level"),
+    Item("reba.trunk", N_("A1 Trunk"), "trunk"),
+    Item("reba.neck", N_("A2 Neck"), "neck"),
+    Item("reba.legs", N_("A3 Legs"), "legs"),
+    Item("reba.table_a", N_("A4 Posture score (Table A)"), "table_a"),
+    Item("reba.load", N_("A5 Load/force"), "load"),
+    Item("reba.score_a", N_("A6 Score A"), "score_a"),
+    Item("reba.upper_arm", N_("B7 Upper arm"), "upper_arm"),
+    Item("reba.lower_arm", N_("B8 Lower arm"), "lower_arm"),
+    Item("reba.wrist", N_("B9 Wrist"), "wrist"),
+    Item("reba.table_b", N_("B10 Posture score (Table B)"), "table_b"),
+    Item("reba.coupling", N_("B11 Coupling"), "coupling"),
+    Item("reba.score_b", N_("B12 Score B"), "score_b"),
+    Item("reba.table_c", N_("C Table C (score A × score B)"), "table_c"),
+    Item("reba.activity", N_("Activity score"), "activity"),
+    Item("reba.risk", N_("REBA risk level")),
 )
 OWAS_ITEMS: tuple[Item, ...] = (
-    Item("owas.back", "Back code (1–4)", "back"),
-    Item("owas.arms", "Arms code (1–3)", "arms"),
-    Item("owas.legs", "Legs code (1–7)", "legs"),
-    Item("owas.load", "Load code (1–3)", "load"),
-    Item("owas.code", "Posture code (back, arms, legs, load)"),
-    Item("owas.action", "OWAS action category"),
+    Item("owas.back", N_("Back code (1–4)"), "back"),
+    Item("owas.arms", N_("Arms code (1–3)"), "arms"),
+    Item("owas.legs", N_("Legs code (1–7)"), "legs"),
+    Item("owas.load", N_("Load code (1–3)"), "load"),
+    Item("owas.code", N_("Posture code (back, arms, legs, load)")),
+    Item("owas.action", N_("OWAS action category")),
 )
 NIOSH_ITEMS: tuple[Item, ...] = (
-    Item("niosh.lift", "Lift rated"),
-    Item("niosh.h_cm", "H horizontal location (cm)"),
-    Item("niosh.v_cm", "V vertical location at the origin (cm)"),
-    Item("niosh.d_cm", "D vertical travel distance (cm)"),
-    Item("niosh.a_deg", "A asymmetry angle (°)"),
-    Item("niosh.f_per_min", "F frequency (lifts/min)"),
-    Item("niosh.coupling", "C coupling"),
-    Item("niosh.multipliers", "LC · HM · VM · DM · AM · FM · CM"),
-    Item("niosh.li_level", "NIOSH lifting index rating"),
+    Item("niosh.lift", N_("Lift rated")),
+    Item("niosh.h_cm", N_("H horizontal location (cm)")),
+    Item("niosh.v_cm", N_("V vertical location at the origin (cm)")),
+    Item("niosh.d_cm", N_("D vertical travel distance (cm)")),
+    Item("niosh.a_deg", N_("A asymmetry angle (°)")),
+    Item("niosh.f_per_min", N_("F frequency (lifts/min)")),
+    Item("niosh.coupling", N_("C coupling")),
+    Item("niosh.multipliers", N_("LC · HM · VM · DM · AM · FM · CM")),
+    Item("niosh.li_level", N_("NIOSH lifting index rating")),
 )
 EAWS_ITEMS: tuple[Item, ...] = (
-    Item("eaws.extra_points", "EAWS section 0: extra points"),
-    Item("eaws.upper_limb_points", "EAWS section 4: upper limbs (points)"),
-    Item("eaws.whole_body", "EAWS whole body (sections 0–3, points)"),
-    Item("eaws.traffic_light", "EAWS traffic light"),
+    Item("eaws.extra_points", N_("EAWS section 0: extra points")),
+    Item("eaws.upper_limb_points", N_("EAWS section 4: upper limbs (points)")),
+    Item("eaws.whole_body", N_("EAWS whole body (sections 0–3, points)")),
+    Item("eaws.traffic_light", N_("EAWS traffic light")),
 )
 ALL_ITEMS = RULA_ITEMS + REBA_ITEMS + OWAS_ITEMS + NIOSH_ITEMS + EAWS_ITEMS
 
@@ -301,7 +302,11 @@ def niosh_items(worst: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
     def geo_src(name: str) -> tuple[str, str]:
         g = geo.get(name) or {}
         prov = g.get("provenance", "derived")
-        return prov, "from the hand trajectory at the origin" if prov == "measured" else ""
+        return prov, (
+            "from the hand trajectory at the origin"
+            if prov == "measured"
+            else "entered with the task on the station form"
+        )
 
     freq = worst.get("frequency_per_min") or {}
     fprov = "default" if freq.get("note") == "default" else freq.get("provenance", "derived")

@@ -48,12 +48,25 @@ def gettext(message: str) -> str:
     return translations(_language.get()).gettext(message)
 
 
+def N_(message: str) -> str:
+    """Mark ``message`` for extraction (``pybabel extract`` finds ``N_``) without translating
+    it here: it is stored or passed on in English and translated where it is shown."""
+    return message
+
+
 def ngettext(singular: str, plural: str, n: int) -> str:
     return translations(_language.get()).ngettext(singular, plural, n)
 
 
 def current() -> str:
     return _language.get()
+
+
+def use(language: str | None) -> None:
+    """Speak ``language`` for the rest of this request (its task's context; another request's
+    context is its own): the login sets it, so messages built before a page or PDF is
+    rendered (form errors, comparisons) come in the user's language too."""
+    _language.set(language if language in LANGUAGES else DEFAULT)
 
 
 @contextmanager
@@ -72,3 +85,12 @@ def install(env: Environment) -> None:
     env.install_gettext_callables(gettext, ngettext, newstyle=True)  # type: ignore[attr-defined]
     env.globals["languages"] = LANGUAGES
     env.globals["language"] = current
+    env.globals["js_words"] = js_words
+
+
+def js_words() -> dict[str, str]:
+    """The scripts' words (``web.i18n.words.JS_WORDS``) in the current language, by their
+    English."""
+    from web.i18n.words import JS_WORDS
+
+    return {w: gettext(w) for w in JS_WORDS}

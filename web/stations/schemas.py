@@ -5,10 +5,12 @@ from __future__ import annotations
 from datetime import datetime
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from ergonomics.angles.body import ANGLE_FIELDS
 from ergonomics.inputs import LoadPattern, RebaCoupling
+from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
 from web.schemas import Input, Name, Output, RoundTrip, ShortName, Versioned
 
 _MAX_COORD_M = 100.0
@@ -21,7 +23,19 @@ def _unique_names(items: list[TaskIn] | list[TargetPoint] | list[ReferencePostur
     names = [i.name for i in items]
     doubles = sorted({n for n in names if names.count(n) > 1})
     if doubles:
-        raise ValueError(f"names must be distinct; repeated: {', '.join(doubles)}")
+        raise ValueError(
+            _("names must be distinct; repeated: %(names)s") % {"names": ", ".join(doubles)}
+        )
+
+
+#: The lift geometry fields of a task: (field, label, upper limit); all or none are entered.
+LIFT_FIELDS: tuple[tuple[str, str, float], ...] = (
+    ("lift_v_origin_cm", N_("V at the origin (cm)"), 300.0),
+    ("lift_h_origin_cm", N_("H at the origin (cm)"), 200.0),
+    ("lift_v_destination_cm", N_("V at the destination (cm)"), 300.0),
+    ("lift_h_destination_cm", N_("H at the destination (cm)"), 200.0),
+    ("lift_a_deg", N_("A asymmetry (°)"), 180.0),
+)
 
 
 class TaskIn(Input):
@@ -63,6 +77,35 @@ class TaskIn(Input):
         description="static (held > 1 min) or repeated (4/min or more) muscle use; none: "
         "derived from the motion",
     )
+    lift_v_origin_cm: float | None = Field(
+        default=None, ge=0, le=300, description="lift origin: hands' height above the floor, cm"
+    )
+    lift_h_origin_cm: float | None = Field(
+        default=None,
+        ge=0,
+        le=200,
+        description="lift origin: hands' horizontal distance from the ankles' midpoint, cm",
+    )
+    lift_v_destination_cm: float | None = Field(
+        default=None, ge=0, le=300, description="lift destination: hands' height, cm"
+    )
+    lift_h_destination_cm: float | None = Field(
+        default=None, ge=0, le=200, description="lift destination: horizontal distance, cm"
+    )
+    lift_a_deg: float | None = Field(
+        default=None, ge=0, le=180, description="lift asymmetry angle A, degrees"
+    )
+
+    @model_validator(mode="after")
+    def _lift_geometry_whole(self) -> TaskIn:
+        given = [f for f, _label, _hi in LIFT_FIELDS if getattr(self, f) is not None]
+        if given and len(given) != len(LIFT_FIELDS):
+            missing = [_(label) for f, label, _hi in LIFT_FIELDS if f not in given]
+            raise ValueError(
+                _("the lift's origin and destination need every value; missing: %(fields)s")
+                % {"fields": ", ".join(missing)}
+            )
+        return self
 
 
 class TargetPoint(Input):
@@ -83,14 +126,22 @@ class ReferencePosture(Input):
     @field_validator("angles_deg")
     @classmethod
     def _angles_in_range(cls, angles: dict[str, float]) -> dict[str, float]:
+        # "trunk_flexion" names trunk_flexion_deg (the unit is degrees anyway).
+        angles = {
+            (k if k in POSTURE_ANGLES or f"{k}_deg" not in POSTURE_ANGLES else f"{k}_deg"): v
+            for k, v in angles.items()
+        }
         unknown = [k for k in angles if k not in POSTURE_ANGLES]
         if unknown:
             raise ValueError(
-                f"unknown angle name {', '.join(unknown)}; known: {', '.join(POSTURE_ANGLES)}"
+                _("unknown angle name %(names)s; known: %(known)s")
+                % {"names": ", ".join(unknown), "known": ", ".join(POSTURE_ANGLES)}
             )
         bad = [k for k, v in angles.items() if not -180 <= v <= 180]
         if bad:
-            raise ValueError(f"angles must lie in [-180, 180] degrees: {', '.join(bad)}")
+            raise ValueError(
+                _("angles must lie in [-180, 180] degrees: %(names)s") % {"names": ", ".join(bad)}
+            )
         return angles
 
 
@@ -113,15 +164,17 @@ class StationBase(Input):
         if values is None:
             return None
         if len(values) != 16:
-            raise ValueError(f"needs 16 numbers (a 4×4 matrix), got {len(values)}")
+            raise ValueError(_("needs 16 numbers (a 4×4 matrix), got %(n)s") % {"n": len(values)})
         m = np.asarray(values, dtype=float).reshape(4, 4)
         if not np.allclose(m[3], [0, 0, 0, 1], atol=1e-9):
-            raise ValueError(f"last row must be 0 0 0 1, got {' '.join(map(str, m[3]))}")
+            raise ValueError(
+                _("last row must be 0 0 0 1, got %(row)s") % {"row": " ".join(map(str, m[3]))}
+            )
         r = m[:3, :3]
         if not np.allclose(r.T @ r, np.eye(3), atol=1e-4) or np.linalg.det(r) < 0:
-            raise ValueError("the upper-left 3×3 must be a rotation (orthonormal, det +1)")
+            raise ValueError(_("the upper-left 3×3 must be a rotation (orthonormal, det +1)"))
         if np.abs(m[:3, 3]).max() > 1000:
-            raise ValueError("translation must be within ±1000 m")
+            raise ValueError(_("translation must be within ±1000 m"))
         return [float(v) for v in values]
 
     @field_validator("target_points", "reference_postures")
