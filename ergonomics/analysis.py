@@ -154,10 +154,12 @@ def analyze_series(
     floor_offset_m: float = 0.0,
     thresholds: Thresholds | None = None,
     up_source: str = "the world frame's +y",
+    up_from_floor: bool = True,
 ) -> Analysis:
     """Analyse ``series`` with ``methods`` (default all) and the entered ``station`` data.
     ``up_source`` says where ``up`` came from; the analysis' ``vertical`` compares it with the
-    skeleton's standing vertical (:mod:`ergonomics.angles.vertical`) and warns."""
+    skeleton's standing vertical (:mod:`ergonomics.angles.vertical`) and warns;
+    ``up_from_floor`` is ``False`` where ``up`` rests on no floor (a camera's own ``+y``)."""
     station = station or StationInput()
     names = check_methods(methods)
     u = check_up(up)
@@ -248,5 +250,5 @@ def analyze_series(
         composite_lifting_index=composite,
         reach=reach,
         postures=postures,
-        vertical=check_up_against_skeleton(positions, u, up_source),
+        vertical=check_up_against_skeleton(positions, u, up_source, from_floor=up_from_floor),
     )

@@ -215,11 +215,12 @@ def print_summary(result: Analysis, console: Console) -> None:
         )
     if result.vertical is not None:
         v = result.vertical
-        if v.angle_deg is not None:
-            console.print(
-                f"vertical: {v.source}; the skeleton's standing vertical is {v.angle_deg:.1f} "
-                "deg from it"
-            )
+        check = (
+            f"the skeleton's standing vertical is {v.angle_deg:.1f} deg from it"
+            if v.angle_deg is not None
+            else f"not checked against the skeleton: {v.reason}"
+        )
+        console.print(f"vertical: {v.source}; {check}")
         for w in v.warnings:
             console.print(f"[bold red]warning:[/] {w}")
     console.print(f"{len(result.critical)} critical interval(s)")

@@ -135,14 +135,25 @@ class VerticalCheck:
         }  # fmt: skip
 
 
-def check_up_against_skeleton(positions: FloatArray, up: FloatArray, source: str) -> VerticalCheck:
-    """Compare the ``up`` ``(3,)`` an analysis uses (from ``source``) with the skeleton's."""
+def check_up_against_skeleton(
+    positions: FloatArray, up: FloatArray, source: str, *, from_floor: bool = True
+) -> VerticalCheck:
+    """Compare the ``up`` ``(3,)`` an analysis uses (from ``source``) with the skeleton's.
+    ``from_floor`` says whether that up rests on a measured floor (a floor clip plane, a
+    registration's floor, the skeleton's own estimate); when it does not (a camera's own
+    ``+y``) and the skeleton cannot check it either, that is warned about."""
     u = np.asarray(up, dtype=np.float64)
     u = u / np.linalg.norm(u)
     est = estimate_up(positions)
     warnings: list[str] = []
     if isinstance(est, str):
-        return VerticalCheck(u, source, None, None, False, (), reason=est)
+        if not from_floor:
+            warnings.append(
+                f"the up used ({source}) rests on no floor and the skeleton cannot check it "
+                f"({est}): trunk and neck angles are off by the camera's tilt, unknown here; "
+                "register the cameras on a floor or record a few seconds of upright standing"
+            )
+        return VerticalCheck(u, source, None, None, False, tuple(warnings), reason=est)
     angle = float(_angle_deg(u, est.up))
     upside_down = angle > 90.0
     if upside_down:

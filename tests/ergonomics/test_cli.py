@@ -127,3 +127,36 @@ def test_station_files_shipped_with_the_package_load() -> None:
     assert roof.cycle_time_s == 60.0 and 1.4 <= roof.targets[0].position_m[1] <= 1.5
     battery = load_station(str(folder / "battery-assembly.toml"))
     assert battery.lifts[0].weight_kg == 12.0
+
+
+def test_analyze_says_which_vertical_it_used_and_warns_when_it_is_upside_down(
+    tmp_path: Path,
+) -> None:
+    from tests.conftest import shared_data
+    from tracking.recording import write_recording
+    from tracking.sources.azure_csv import read_azure_csv
+
+    # A real Azure Kinect camera (no floor estimate): up from the skeleton, said so.
+    csv = shared_data("azure-kinect-two-view") / "1E2DB6/azure/01_master/positions_3d.csv"
+    path = tmp_path / "azure.etrec"
+    write_recording(path, read_azure_csv([csv]))
+    result = runner.invoke(app, ["analyze", str(path), "--methods", "rula", "--json",
+                                 str(tmp_path / "a.json")])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    text = " ".join(result.output.split())
+    assert "vertical: camera space of master (no floor plane: up from the skeleton's" in text
+    assert "stands on its head" not in text
+    vertical = json.loads((tmp_path / "a.json").read_text(encoding="utf-8"))["vertical"]
+    assert vertical["source"].startswith("camera space of master (no floor plane")
+    assert vertical["warnings"] == []
+
+    # A world-frame series upside down: scored, but the output says the scores are meaningless.
+    s = synthetic_series(300, trunk_flexion=10.0)
+    flipped = tmp_path / "flipped.npz"
+    np.savez(flipped, timestamp_ns=s.timestamp_ns, positions=s.positions * [1.0, -1.0, 1.0],
+             states=s.states)  # fmt: skip
+    result = runner.invoke(app, ["analyze", str(flipped), "--methods", "rula"])
+    assert result.exit_code == 0, result.output
+    text = " ".join(result.output.split())
+    assert "vertical: world (+y up, floor y = 0)" in text
+    assert "warning: the skeleton stands on its head" in text

@@ -4,7 +4,9 @@
   registration (its poses and clocks; the description names it); the longest fused track is
   the worker. A simulated recording's ground truth is never used: the app analyses what the
   rig would give. One camera, or cameras without poses, give the longest
-  track of the camera that saw a body most often, in camera space with its floor plane as up.
+  track of the camera that saw a body most often, in camera space with its floor plane as up
+  (without one: the skeleton's standing vertical, :mod:`ergonomics.angles.vertical`, or the
+  camera's own +y where the skeleton gives none; the analysis' ``vertical`` says which).
 * **Which station data.** The station's record becomes the engine's
   :class:`~ergonomics.inputs.StationInput`, every value ``entered``: cycle time, the worker's
   stature and sex, each task's load and force as its window's (scored together as
@@ -84,6 +86,10 @@ class Skeleton:
     floor_offset_m: float
     description: str
     issues: list[dict[str, Any]] = field(default_factory=list)
+    #: Where ``up`` came from, and whether it rests on a measured floor (a floor clip plane,
+    #: the registration's floor, the skeleton's standing vertical) or is a camera's own +y.
+    up_source: str = "the world frame's +y"
+    up_from_floor: bool = True
 
 
 class AcceptedRegistration(NamedTuple):
@@ -122,25 +128,56 @@ def choose_skeleton(
         series = _longest(list(stream.tracks().values()), "the fused recording")
         left_out = sorted(set(streams) - set(usable))
         note = f"; left out (no pose): {', '.join(left_out)}" if left_out else ""
+        label = poses_label or "known poses"
         return Skeleton(
             series,
             WORLD_UP,
             0.0,
-            f"fused from {', '.join(sorted(usable))} with {poses_label or 'known poses'}{note}",
+            f"fused from {', '.join(sorted(usable))} with {label}{note}",
             issues.to_list(),
+            up_source=f"the registered world frame's +y ({label})",
         )
     sid = max(streams, key=lambda s: streams[s].n_bodies)
     stream = streams[sid]
     series = _longest(list(stream.tracks().values()), f"sensor {sid}")
     if world:
-        return Skeleton(series, WORLD_UP, 0.0, f"{sid} (world frame)")
-    up, offset = _floor(stream.floor_plane)
+        return Skeleton(series, WORLD_UP, 0.0, f"{sid} (world frame)", up_source=f"{sid}'s +y")
     why = (
         ""
         if len(streams) == 1
         else " (not fused: no accepted registration of these cameras; register the rig)"
     )
-    return Skeleton(series, up, offset, f"camera {sid}, camera space, floor plane as up{why}")
+    floor = _floor(stream.floor_plane)
+    if floor is not None:
+        up, offset = floor
+        return Skeleton(
+            series, up, offset, f"camera {sid}, camera space, floor plane as up{why}",
+            up_source=f"the floor clip plane of camera {sid}",
+        )  # fmt: skip
+    return _skeleton_up(series, sid, why)
+
+
+def _skeleton_up(series: JointSeries, sid: str, why: str) -> Skeleton:
+    """A camera-space series without a floor plane: up from the skeleton's standing frames
+    (:func:`~ergonomics.angles.vertical.estimate_up`), else the camera's own +y, said so."""
+    from ergonomics.angles.body import masked_positions
+    from ergonomics.angles.vertical import estimate_up
+
+    est = estimate_up(masked_positions(series))
+    if isinstance(est, str):
+        return Skeleton(
+            series, WORLD_UP, 0.0, f"camera {sid}, camera space, no floor plane{why}",
+            up_source=f"camera {sid}'s own +y (no floor plane)", up_from_floor=False,
+        )  # fmt: skip
+    ux, uy, uz = (float(v) for v in est.up)
+    return Skeleton(
+        series, (ux, uy, uz), est.floor_offset_m,
+        f"camera {sid}, camera space, no floor plane: up from the skeleton{why}",
+        up_source=(
+            f"the skeleton's standing vertical (camera {sid} has no floor plane; "
+            f"{est.standing_frames} standing frames, +-{est.ci95_deg:.1f} deg at 95 %)"
+        ),
+    )  # fmt: skip
 
 
 def worker_skeleton(
@@ -154,12 +191,12 @@ def worker_skeleton(
     return choose_skeleton(recording, poses, poses_label, clocks)
 
 
-def _floor(planes: npt.NDArray[Any]) -> tuple[tuple[float, float, float], float]:
-    """Median floor plane of a camera: ``(up, offset)``; the world up if it has none."""
+def _floor(planes: npt.NDArray[Any]) -> tuple[tuple[float, float, float], float] | None:
+    """Median floor plane of a camera: ``(up, offset)``; ``None`` if it has none."""
     p = np.asarray(planes, dtype=float)
     p = p[np.isfinite(p).all(axis=1) & (np.linalg.norm(p[:, :3], axis=1) > 0.5)] if p.size else p
     if not p.size:
-        return WORLD_UP, 0.0
+        return None
     a, b, c, d = np.median(p, axis=0)
     n = float(np.linalg.norm([a, b, c]))
     return (float(a / n), float(b / n), float(c / n)), float(d / n)
@@ -428,8 +465,9 @@ def analyse_recording(
     skeleton = worker_skeleton(recording, poses, poses_label, clocks)
     st, notes = station_input(station, worker, marks)
     analysis = analyze_series(
-        skeleton.series, st, up=skeleton.up, floor_offset_m=skeleton.floor_offset_m
-    )
+        skeleton.series, st, up=skeleton.up, floor_offset_m=skeleton.floor_offset_m,
+        up_source=skeleton.up_source, up_from_floor=skeleton.up_from_floor,
+    )  # fmt: skip
     return SessionResult(
         skeleton,
         analysis,

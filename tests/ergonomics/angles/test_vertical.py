@@ -93,3 +93,11 @@ def test_two_real_views_agree_on_the_vertical() -> None:
     rot = oracle(rec).sub_to_master[:3, :3]
     assert _angle(ups["master"], rot @ ups["sub"]) < 2.0
     assert _angle(ups["master"], np.array([0.0, 1.0, 0.0])) > 3.0
+
+
+def test_a_camera_up_the_skeleton_cannot_check_is_warned_about() -> None:
+    check = check_up_against_skeleton(
+        _person(n=10), np.array([0.0, 1.0, 0.0]), "camera +y", from_floor=False
+    )
+    assert check.skeleton is None and len(check.warnings) == 1
+    assert "rests on no floor and the skeleton cannot check it" in check.warnings[0]
