@@ -23,6 +23,17 @@ paper's base method) and the ablation rows ``ours_neck`` (the steps before the c
 joints and the view bias: floor, rigid fit of neck correspondences, balance, time refinement,
 plane), ``ours_neck+view_bias`` and ``ours_spine`` (centre-axis joints, no view bias).
 
+Ceiling rows (``oracle_all_joints``, ``oracle_neck``, :func:`oracle_pose`; scorers only): the
+least-squares rigid fit of the observed joints paired on the true clocks, left/right by the
+true pose. They show what the data leave to any rigid registration: under ``view-field`` the
+cameras' depth-scale errors move the sensor by about ``scale x distance``, which no rigid
+transform of the observations can undo.
+
+Coverage (per error model, ``coverage_of_interval``): the share of ``ours`` registrations whose
+true rotation and camera-origin errors both lie inside the 95 % bounds the registration
+reports (:func:`interval_check`), each run in ``intervals``, ``warned_runs`` those with a
+warning.
+
 Chains: ``workshop-6`` and ``ring-10`` with one worker walking the preset's first walk (the
 presets hold several workers doing tasks; a registration walk has exactly one person);
 absolute floor-plane position error per sensor for the direct pair to the master, the best
@@ -66,6 +77,9 @@ FloatArray = npt.NDArray[np.float64]
 ANGLES_DEG: Final = (0.0, 45.0, 90.0, 135.0, 180.0)
 METHODS: Final = ("ours", "neck_icp")
 ABLATION: Final = ("ours_neck", "ours_neck+view_bias", "ours_spine", "ours_truth_clocks")
+#: The ceiling rows (scorer only, :func:`oracle_pose`): the least-squares rigid fit of the
+#: observed joints on the true clocks, front/rear labelled by the true pose.
+ORACLES: Final = ("oracle_all_joints", "oracle_neck")
 WALK_PRESET: Final = "registration-walk"
 OLD_WALK_PRESET: Final = "two-sensors"
 CHAIN_SCENARIOS: Final = ("workshop-6", "ring-10")
@@ -161,6 +175,64 @@ def _walk_only(name: str, seconds: float, seed: int, error_model: str | None = N
     return simulate(sc, seconds=seconds, seed=seed)
 
 
+def oracle_pose(recording: Recording, a: str, b: str, joints: str = "all") -> FloatArray | None:
+    """The best rigid pose of b in a's camera space that the observations themselves allow
+    (a scorer, never an estimator): samples paired on the simulation's true clocks, every joint
+    Tracked in both views (``joints="all"``) or the Neck alone (``"neck"``), b's left/right
+    labels exchanged where the true pose says b sees the person from behind, one least-squares
+    rigid fit (Kabsch). Its error against the true pose is what the data leave to any rigid
+    registration: the view-dependent joint errors and the cameras' depth-scale errors that no
+    rigid transform can absorb. ``None`` with fewer than three correspondences."""
+    from tracking.body import Joint
+    from tracking.registration.alljoint import joint_correspondences
+    from tracking.registration.capture import capture
+    from tracking.registration.pairing import align_clocks, pair
+    from tracking.registration.rigid import fit
+
+    truth = recording.truth
+    assert truth is not None
+    tracks = align_clocks(capture(recording), recording, ClockMode.truth)
+    pairs = pair(tracks[a], tracks[b])
+    true_b_to_a = invert(truth.sensors[a].cam_to_world) @ truth.sensors[b].cam_to_world
+    eye = np.eye(4)
+    corr = joint_correspondences(pairs, eye, eye, true_b_to_a)
+    keep = np.ones(len(corr.src), dtype=bool) if joints == "all" else corr.joint == Joint.Neck
+    if keep.sum() < 3:
+        return None
+    return fit(corr.src[keep], corr.dst[keep])
+
+
+def interval_check(
+    est_b_to_a: FloatArray, true_b_to_a: FloatArray, reg_pair: PairRegistration
+) -> dict[str, Any]:
+    """The true rotation error (deg) and camera-origin error (mm) of a registered pair against
+    its reported 95 % bounds, and ``inside``: both within them (a registration without bounds
+    counts as outside); the same for where the person stood (``at_person_*``, the median
+    neck in b's view), reported beside it."""
+    from tracking.registration.rigid import apply
+
+    r = est_b_to_a[:3, :3].T @ true_b_to_a[:3, :3]
+    rot = float(np.degrees(np.arccos(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0))))
+    origin = float(np.linalg.norm(est_b_to_a[:3, 3] - true_b_to_a[:3, 3])) * 1000.0
+    person_b = np.median(reg_pair.pairs.neck_b, axis=0)[None]
+    person = float(np.linalg.norm(apply(est_b_to_a, person_b) - apply(true_b_to_a, person_b)))
+    q = reg_pair.quality.extra
+    rot_ci, pos_ci = q.get("rotation_ci95_deg"), q.get("translation_ci95_mm")
+    person_ci = q.get("at_person_ci95_mm")
+    inside = rot_ci is not None and pos_ci is not None and rot <= rot_ci and origin <= pos_ci
+    return {
+        "rotation_error_deg": round(rot, 3),
+        "rotation_ci95_deg": rot_ci,
+        "origin_error_mm": round(origin, 1),
+        "translation_ci95_mm": pos_ci,
+        "at_person_error_mm": round(person * 1000.0, 1),
+        "at_person_ci95_mm": person_ci,
+        "inside": bool(inside),
+        "inside_at_person": person_ci is not None and person * 1000.0 <= person_ci,
+        "warnings": list(reg_pair.quality.warnings),
+    }
+
+
 #: One registration's errors: (floor-plane position mm, |pitch| deg, |yaw| deg); None: failed.
 RunErrors = tuple[float, float, float] | None
 
@@ -174,16 +246,22 @@ def pair_runs(
     timings: list[float] | None = None,
     error_model: str | None = None,
     seconds: float = 10.0,
+    oracles: bool = False,
+    intervals: list[dict[str, Any]] | None = None,
 ) -> dict[str, dict[int, RunErrors]]:
     """Per method of ``configs`` and per seed: the errors of one registration of ``preset`` at
     ``angle`` (deg), ``seconds`` long, with ``noise`` (a profile name or
     :class:`~tracking.sim.noise.NoiseProfile`; the preset's own when ``None``) and
     ``error_model`` (the profile's when ``None``). The seconds of every ``ours`` registration
-    are appended to ``timings``."""
+    are appended to ``timings``. With ``oracles`` the rows :data:`ORACLES` too. Every ``ours``
+    registration's reported 95 % bounds against its true errors are appended to ``intervals``
+    (:func:`interval_check`)."""
     from tracking.sim import scenario as sim_scenario
     from tracking.sim import simulate
 
     out: dict[str, dict[int, RunErrors]] = {m: {} for m in configs}
+    for m in ORACLES if oracles else ():
+        out[m] = {}
     over: dict[str, Any] = {"angle_deg": angle, "error_model": error_model}
     if noise is not None:
         over["noise"] = noise
@@ -204,8 +282,21 @@ def pair_runs(
                 timings.append(time.perf_counter() - t0)
             w = reg.extrinsics.sensors[a].cam_to_world
             est = invert(w) @ reg.extrinsics.sensors[b].cam_to_world
+            first = reg.pairs[0] if reg.pairs else None
+            if m == "ours" and intervals is not None and isinstance(first, PairRegistration):
+                true_b_to_a = invert(truth.sensors[a].cam_to_world) @ truth.sensors[b].cam_to_world
+                intervals.append(
+                    {"angle_deg": angle, "seed": seed, **interval_check(est, true_b_to_a, first)}
+                )
             out[m][seed] = pose_errors(
                 est, truth.sensors[a].cam_to_world, truth.sensors[b].cam_to_world
+            )
+        for m in ORACLES if oracles else ():
+            pose = oracle_pose(rec, a, b, "all" if m == "oracle_all_joints" else "neck")
+            out[m][seed] = (
+                None
+                if pose is None
+                else pose_errors(pose, truth.sensors[a].cam_to_world, truth.sensors[b].cam_to_world)
             )
     return out
 
@@ -382,10 +473,14 @@ def bench_registration(
     old_walk: bool = True,
     chain_scenarios: tuple[str, ...] = CHAIN_SCENARIOS,
     seconds: float = 10.0,
+    oracles: bool = True,
 ) -> dict[str, Any]:
     """Run the benchmark (module docstring), print its tables and return (and optionally
     write) the JSON document. ``methods`` restricts the rows (default: all), ``old_walk`` and
-    ``chain_scenarios`` the extra parts (a small run for the smoke test)."""
+    ``chain_scenarios`` the extra parts (a small run for the smoke test), ``oracles`` the
+    ceiling rows :data:`ORACLES`. Per error model, ``coverage_of_interval``: the share of
+    ``ours`` registrations whose true rotation and camera-origin errors both lie inside the
+    reported 95 % bounds, with each run's figures in ``intervals``."""
     from rich.table import Table
 
     from tracking.cli._console import console
@@ -402,12 +497,15 @@ def bench_registration(
     old_cfg: dict[str, RegistrationConfig] = {m: configs[m] for m in METHODS if m in configs}
     pooled: dict[str, dict[str, Any]] = {}
     per_seed: dict[str, list[dict[str, Any]]] = {}
+    checks: dict[str, list[dict[str, Any]]] = {}
     for model in error_models:
         timings: list[float] = []
+        checks[model] = []
         raw_walk = {
-            a: pair_runs(WALK_PRESET, a, seeds, configs, None, timings, model, seconds)
+            a: pair_runs(WALK_PRESET, a, seeds, configs, None, timings, model, seconds,
+                         oracles=oracles, intervals=checks[model])
             for a in angles
-        }
+        }  # fmt: skip
         raw_old = (
             {a: pair_runs(OLD_WALK_PRESET, a, seeds, old_cfg, None, None, model, seconds)
              for a in angles}
@@ -425,10 +523,27 @@ def bench_registration(
     doc = evaluation_document(
         pooled, per_seed, seeds, skip=NOT_FIGURES | {"seconds_per_pair_median"}
     )
+    coverage: dict[str, float | None] = {}
+    for model, runs in checks.items():
+        share = round(sum(r["inside"] for r in runs) / len(runs), 3) if runs else None
+        coverage[model] = share
+        doc["by_error_model"][model]["coverage_of_interval"] = share
+        doc["by_error_model"][model]["intervals"] = runs
+        doc["by_error_model"][model]["warned_runs"] = sum(1 for r in runs if r["warnings"])
+        doc["by_error_model"][model]["coverage_at_person"] = (
+            round(sum(r["inside_at_person"] for r in runs) / len(runs), 3) if runs else None
+        )
+    doc["coverage_of_interval"] = coverage
+    rows_of = (*names, *ORACLES) if oracles else names
     for model in error_models:
         d = doc["by_error_model"][model]
+        console.print(
+            f"error model {model}: true error inside the reported 95 % interval in "
+            f"{coverage[model]} of the {len(checks[model])} registrations of ours (where the "
+            f"person stood: {d['coverage_at_person']}); {d['warned_runs']} with a warning"
+        )
         for rows, preset, ms in (
-            (d["by_angle"], WALK_PRESET, names),
+            (d["by_angle"], WALK_PRESET, rows_of),
             (d["old_walk"], OLD_WALK_PRESET, tuple(old_cfg)),
         ):
             if not rows:

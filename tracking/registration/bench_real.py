@@ -16,7 +16,8 @@ joints' median residual under the registered transform), ``ratio``, ``rotation_e
 the sub camera's origin as registered and as the oracle places it, in the master's frame),
 ``reported_rotation_sd_deg`` / ``reported_translation_sd_mm`` and the 95 % bounds the
 registration reports, and its ``warnings``. ``coverage_of_interval``: share of the pairs whose
-rotation error *and* camera-origin error both lie within the reported 95 % bounds.
+rotation error *and* camera-origin error both lie within the reported 95 % bounds;
+``warned_pairs``: pairs with any warning (a good pair should have none).
 
 Each configuration named in ``configs`` is run on every pair, the first being the baseline
 (``default``: :class:`RegistrationConfig` defaults, what ``ergotrack register`` does).
@@ -43,10 +44,21 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Frames of the two cameras further apart than this are not matched by the oracle.
 MATCH_NS: Final = 20_000_000
-#: Where the real pairs live, relative to the repository.
-DEFAULT_DATA: Final = (
-    Path(__file__).resolve().parents[2].parent / "shared" / "data" / "azure-kinect-two-view"
-)
+_PAIRS: Final = Path("shared") / "data" / "azure-kinect-two-view"
+
+
+def _default_data() -> Path:
+    """``shared/data/azure-kinect-two-view`` beside the repository, or beside a folder above
+    it (a git worktree lies deeper than the checkout whose ``shared`` it uses)."""
+    repo = Path(__file__).resolve().parents[2]
+    for folder in repo.parents:
+        if (folder / _PAIRS).is_dir():
+            return folder / _PAIRS
+    return repo.parent / _PAIRS
+
+
+#: Where the real pairs live: beside the repository (:func:`_default_data`).
+DEFAULT_DATA: Final = _default_data()
 
 
 @dataclass(frozen=True)
@@ -168,6 +180,7 @@ def summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
             round(sum(r["inside_interval"] for r in ok) / len(ok), 3) if ok else None
         ),
         "failed": len(rows) - len(ok),
+        "warned_pairs": sum(1 for r in ok if r["warnings"]),
     }
 
 

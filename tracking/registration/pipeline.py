@@ -77,7 +77,7 @@ from tracking.registration.rigid import (
     invert,
 )
 from tracking.registration.selection import Fitter, select
-from tracking.registration.uncertainty import block_bootstrap
+from tracking.registration.uncertainty import PLAUSIBLE_SHARE, block_bootstrap, model_spread
 from tracking.registration.viewbias import (
     CENTRE_JOINTS,
     ViewBiasFit,
@@ -447,8 +447,9 @@ def _register_ours(
     y = result.b_to_a
     inliers = result.inliers
     fitter: Fitter | None = None
+    alternatives: dict[str, FloatArray] = {}
     if config.select or config.all_joints:
-        y, inliers, fitter = _select_steps(
+        y, inliers, fitter, alternatives = _select_steps(
             a, b, pairs, frames, result, ta, tb, model, fit_height, floors, offset, notes,
             config, robust, replane,
         )  # fmt: skip
@@ -467,9 +468,13 @@ def _register_ours(
             )
         person_b = np.median(pairs.neck_b, axis=0)
         resid = pairs.neck_a - apply(b_to_a, pairs.neck_b)
+        spread = model_spread(b_to_a, alternatives, person_b)
+        # The all-joint fit rests on 25 joints whose errors are their own: resampled too.
+        by_joint = notes.get("selected_steps") == ["all_joints"]
         unc = block_bootstrap(
-            pairs.t_ns, b_to_a, fitter, person_b, residuals=resid, seed=config.seed
-        )
+            pairs.t_ns, b_to_a, fitter, person_b, residuals=resid, seed=config.seed,
+            model=spread, joints=pairs.a.shape[1] if by_joint else None,
+        )  # fmt: skip
         notes["uncertainty"] = None if unc is None else unc.to_dict()
     q = assess(
         a.sensor_id, b.sensor_id, pairs.neck_a, pairs.neck_b, b_to_a, inliers,
@@ -544,12 +549,13 @@ def _select_steps(
     config: RegistrationConfig,
     robust: Callable[..., RigidFit | FitFailed],
     replane: Callable[[FloatArray], FloatArray] | None = None,
-) -> tuple[FloatArray, npt.NDArray[np.bool_], Fitter]:
+) -> tuple[FloatArray, npt.NDArray[np.bool_], Fitter, dict[str, FloatArray]]:
     """Model selection on held-out time blocks (:mod:`~tracking.registration.selection`):
     the plain fit (the configured joints, no balance, no view bias), the configured steps,
     each configured step alone, the centre-axis joints or the Neck alone, and the all-joint
     fit when the neck path cannot constrain the pose (or ``all_joints``). Returns the chosen
-    pose in the fit's frames, its neck inliers and its fitter (camera space)."""
+    pose in the fit's frames, its neck inliers, its fitter (camera space) and the plausible
+    alternatives' full-data poses (camera space; :func:`_plausible`)."""
     configured = invert(ta) @ result.b_to_a @ tb
     up_a = a.floor.normal if floors and a.floor is not None else None
     q0 = assess(
@@ -577,15 +583,16 @@ def _select_steps(
         # the cameras (the neck planes of squats do not level them).
         fa, fb, m = (ta, tb, model) if floors else (np.eye(4), np.eye(4), "full")
 
-        def all_joint_fitter(sw: FloatArray) -> FloatArray | None:
+        def all_joint_fitter(sw: FloatArray, jw: FloatArray | None = None) -> FloatArray | None:
             fb_sw = replane(sw) if floors and replane is not None else fb
             res = fit_all_joints(
                 pairs, fa, fb_sw, fa @ configured @ invert(fb_sw), model=m,
-                fit_height=fit_height, sample_weight=sw,
+                fit_height=fit_height, sample_weight=sw, joint_weight=jw,
             )  # fmt: skip
             return None if isinstance(res, FitFailed) else invert(fa) @ res[0].b_to_a @ fb_sw
 
         fitters["all_joints"] = all_joint_fitter
+    scores: dict[str, float] = {}
     if config.all_joints is True:
         chosen = "all_joints"
         notes["selection"] = {"chosen": chosen, "forced": True}
@@ -594,14 +601,17 @@ def _select_steps(
         # that model a systematic error (balance, view bias) need not lower a raw residual.
         sel = select(pairs, fitters, plain="configured" if "configured" in fitters else "plain")
         chosen = sel.chosen
+        scores = sel.scores_mm
         notes["selection"] = {"chosen": chosen, "held_out_mm": sel.scores_mm}
     notes["selected_steps"] = _chosen_steps(chosen, pipes, config)
+    alternatives = _plausible(fitters, scores, chosen, len(pairs))
     if chosen == "configured":
-        return result.b_to_a, result.inliers, fitters[chosen]
+        return result.b_to_a, result.inliers, fitters[chosen], alternatives
     pose = fitters[chosen](np.ones(len(pairs)))
     if pose is None:  # the full data failed where the folds did not: keep the configured fit
         notes["selection"]["chosen"] = "configured"
-        return result.b_to_a, result.inliers, fitters.get("configured", fitters["plain"])
+        fallback = fitters.get("configured", fitters["plain"])
+        return result.b_to_a, result.inliers, fallback, alternatives
     if chosen == "all_joints":
         corr = joint_correspondences(pairs, np.eye(4), np.eye(4), pose)
         notes["all_joints"] = {"correspondences": len(corr), "mirrored_samples":
@@ -612,7 +622,29 @@ def _select_steps(
                 notes.pop(key, None)
     r = np.linalg.norm(pairs.neck_a - apply(pose, pairs.neck_b), axis=1)
     inliers = r < max(config.inlier_threshold_m, 3.0 * float(np.median(r)))
-    return ta @ pose @ invert(tb), inliers, fitters[chosen]
+    return ta @ pose @ invert(tb), inliers, fitters[chosen], alternatives
+
+
+def _plausible(
+    fitters: dict[str, Fitter], scores_mm: dict[str, float], chosen: str, n: int
+) -> dict[str, FloatArray]:
+    """Full-data poses (camera space) of the candidates other than ``chosen`` whose held-out
+    score is within :data:`~tracking.registration.uncertainty.PLAUSIBLE_SHARE` of the best:
+    models the data cannot tell apart from the chosen one, so that their disagreement is part
+    of the pose's uncertainty (:func:`~tracking.registration.uncertainty.model_spread`)."""
+    finite = [v for v in scores_mm.values() if np.isfinite(v)]
+    if not finite:
+        return {}
+    best = min(finite)
+    out: dict[str, FloatArray] = {}
+    for name, fitter in fitters.items():
+        score = scores_mm.get(name, float("inf"))
+        if name == chosen or not score <= (1.0 + PLAUSIBLE_SHARE) * best:
+            continue
+        pose = fitter(np.ones(n))
+        if pose is not None:
+            out[name] = pose
+    return out
 
 
 def _chosen_steps(

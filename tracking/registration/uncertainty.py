@@ -37,6 +37,62 @@ BLOCK_S: Final = 2.0
 RESAMPLES: Final = 40
 #: Fewest blocks for a bootstrap (fewer: the walk is too short to say).
 MIN_BLOCKS: Final = 5
+#: A candidate of the model selection whose held-out score is within this share of the best
+#: one is a model the data cannot reject (:func:`model_spread`).
+PLAUSIBLE_SHARE: Final = 0.1
+#: Weight of the model spread in the 95 % bound (:func:`combined_bound`).
+MODEL_K: Final = 1.0
+#: Inflation of the bootstrap's bound (:func:`combined_bound`).
+BOOTSTRAP_K: Final = 1.0
+
+
+@dataclass(frozen=True)
+class ModelSpread:
+    """How far the plausible alternative models' poses lie from the chosen one: the largest
+    rotation (deg), camera-origin (mm) and at-person (mm) differences, and their names."""
+
+    rotation_deg: float
+    translation_mm: float
+    at_person_mm: float
+    models: tuple[str, ...]
+
+
+def model_spread(
+    b_to_a: FloatArray, alternatives: dict[str, FloatArray], person_b: FloatArray
+) -> ModelSpread:
+    """:class:`ModelSpread` of the ``alternatives`` ``{name: (4, 4)}`` around ``b_to_a``
+    ``(4, 4)`` (camera space); zeros without alternatives. ``person_b`` ``(3,)`` where the
+    person stood in b's frame."""
+    if not alternatives:
+        return ModelSpread(0.0, 0.0, 0.0, ())
+    centre = apply(b_to_a, person_b[None])[0]
+    rot = [_angle_deg(p[:3, :3] @ b_to_a[:3, :3].T) for p in alternatives.values()]
+    poses = list(alternatives.values())
+    trans = [float(np.linalg.norm(p[:3, 3] - b_to_a[:3, 3])) * 1000.0 for p in poses]
+    person = [
+        float(np.linalg.norm(apply(p, person_b[None])[0] - centre)) * 1000.0
+        for p in alternatives.values()
+    ]
+    return ModelSpread(max(rot), max(trans), max(person), tuple(alternatives))
+
+
+def combined_bound(bootstrap_ci95: float, model: float) -> float:
+    """The 95 % bound of one figure: the bootstrap's bound of the random error plus the model
+    spread, added linearly (a systematic error does not average out against the random one,
+    so it is not added in quadrature; the usual bound for an uncorrected bias)."""
+    return float(BOOTSTRAP_K * bootstrap_ci95 + MODEL_K * model)
+
+
+def joint_groups(n_joints: int) -> npt.NDArray[np.int64]:
+    """``(n_joints,)`` group of each joint for the joint resampling: a joint and its mirror
+    image (left/right) form one group, as their errors go together (the body tracker places
+    both from the same silhouette)."""
+    from tracking.body import MIRROR
+
+    mirror = np.asarray(MIRROR)[:n_joints]
+    lo = np.minimum(np.arange(n_joints), mirror)
+    _, group = np.unique(lo, return_inverse=True)
+    return np.asarray(group, dtype=np.int64)
 
 
 @dataclass(frozen=True)
@@ -52,9 +108,19 @@ class PoseUncertainty:
     resamples: int
     blocks: int
     block_s: float
+    bootstrap_rotation_ci95_deg: float = 0.0
+    bootstrap_translation_ci95_mm: float = 0.0
+    bootstrap_at_person_ci95_mm: float = 0.0
+    model_rotation_deg: float = 0.0
+    model_translation_mm: float = 0.0
+    model_at_person_mm: float = 0.0
+    models: tuple[str, ...] = ()
 
-    def to_dict(self) -> dict[str, float | int]:
-        return {k: round(v, 3) if isinstance(v, float) else v for k, v in vars(self).items()}
+    def to_dict(self) -> dict[str, float | int | list[str]]:
+        return {
+            k: round(v, 3) if isinstance(v, float) else list(v) if isinstance(v, tuple) else v
+            for k, v in vars(self).items()
+        }
 
 
 def _angle_deg(r: FloatArray) -> float:
@@ -92,13 +158,19 @@ def block_bootstrap(
     resamples: int = RESAMPLES,
     block_s: float = BLOCK_S,
     seed: int = 0,
+    model: ModelSpread | None = None,
+    joints: int | None = None,
 ) -> PoseUncertainty | None:
     """Bootstrap ``fitter`` (per-sample weights -> pose) around ``b_to_a`` ``(4, 4)`` over
     blocks of the sample times ``t_ns`` ``(N,)``; ``person_b`` ``(3,)`` where the person
     stood in b's frame. With ``residuals`` ``(N, 3)`` (the fit's per-sample residual vectors)
     a block is at least three of their correlation times long (:func:`correlation_time_s`),
-    so that blocks are nearly independent. ``None`` when the walk has fewer than
-    :data:`MIN_BLOCKS` blocks."""
+    so that blocks are nearly independent. With ``joints`` (the fit uses that many joints and
+    ``fitter`` takes a second argument, per-joint weights) every resample also draws the
+    joints' left/right groups (:func:`joint_groups`) with replacement: each joint's own
+    systematic error is the same at every instant, and only resampling the joints sees it.
+    ``model`` (:func:`model_spread`) is added to the bounds (:func:`combined_bound`).
+    ``None`` when the walk has fewer than :data:`MIN_BLOCKS` blocks."""
     if len(t_ns) == 0:
         return None
     if residuals is not None:
@@ -112,9 +184,16 @@ def block_bootstrap(
     rng = np.random.default_rng(seed)
     rot, trans, person = [], [], []
     centre = apply(b_to_a, person_b[None])[0]
+    groups = joint_groups(joints) if joints else None
+    n_groups = int(groups.max()) + 1 if groups is not None else 0
     for _ in range(resamples):
         counts = np.bincount(rng.integers(0, n_blocks, n_blocks), minlength=n_blocks)
-        pose = fitter(counts[label].astype(np.float64))
+        sw = counts[label].astype(np.float64)
+        if groups is not None:
+            drawn = np.bincount(rng.integers(0, n_groups, n_groups), minlength=n_groups)
+            pose = fitter(sw, drawn[groups].astype(np.float64))  # type: ignore[call-arg]
+        else:
+            pose = fitter(sw)
         if pose is None:
             continue
         rot.append(_angle_deg(pose[:3, :3] @ b_to_a[:3, :3].T))
@@ -128,14 +207,22 @@ def block_bootstrap(
     # rms^2 / 3 per axis). With many blocks this is the chi(3) bound 1.61 rms; with few it
     # widens, as the spread itself is then uncertain.
     k = float(np.sqrt(f_dist.ppf(0.95, 3, n_blocks - 1)))
+    m = model or ModelSpread(0.0, 0.0, 0.0, ())
     return PoseUncertainty(
-        rotation_ci95_deg=k * r,
-        translation_ci95_mm=k * tr,
-        at_person_ci95_mm=k * pe,
+        rotation_ci95_deg=combined_bound(k * r, m.rotation_deg),
+        translation_ci95_mm=combined_bound(k * tr, m.translation_mm),
+        at_person_ci95_mm=combined_bound(k * pe, m.at_person_mm),
         rotation_sd_deg=r,
         translation_sd_mm=tr,
         at_person_sd_mm=pe,
         resamples=len(rot),
         blocks=n_blocks,
         block_s=block_s,
+        bootstrap_rotation_ci95_deg=k * r,
+        bootstrap_translation_ci95_mm=k * tr,
+        bootstrap_at_person_ci95_mm=k * pe,
+        model_rotation_deg=m.rotation_deg,
+        model_translation_mm=m.translation_mm,
+        model_at_person_mm=m.at_person_mm,
+        models=m.models,
     )

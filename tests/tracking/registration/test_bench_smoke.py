@@ -30,3 +30,12 @@ def test_bench_registration_smoke(tmp_path: Path) -> None:
                 row[method]["pos_err_mm_median"]
             ]
     assert doc["by_angle"] == doc["by_error_model"]["view-bias"]["by_angle"]
+    for model in ERROR_MODELS:
+        d = doc["by_error_model"][model]
+        # The ceiling rows: a rigid fit of the observations on the true clocks.
+        for oracle in ("oracle_all_joints", "oracle_neck"):
+            assert d["by_angle"][0][oracle]["failed"] == 0
+        (run,) = d["intervals"]
+        assert run["rotation_ci95_deg"] > 0 and run["translation_ci95_mm"] > 0
+        assert d["coverage_of_interval"] == float(run["inside"])
+        assert doc["coverage_of_interval"][model] == d["coverage_of_interval"]
