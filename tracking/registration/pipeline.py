@@ -469,11 +469,9 @@ def _register_ours(
         person_b = np.median(pairs.neck_b, axis=0)
         resid = pairs.neck_a - apply(b_to_a, pairs.neck_b)
         spread = model_spread(b_to_a, alternatives, person_b)
-        # The all-joint fit rests on 25 joints whose errors are their own: resampled too.
-        by_joint = notes.get("selected_steps") == ["all_joints"]
         unc = block_bootstrap(
             pairs.t_ns, b_to_a, fitter, person_b, residuals=resid, seed=config.seed,
-            model=spread, joints=pairs.a.shape[1] if by_joint else None,
+            model=spread,
         )  # fmt: skip
         notes["uncertainty"] = None if unc is None else unc.to_dict()
     q = assess(
@@ -616,6 +614,13 @@ def _select_steps(
         corr = joint_correspondences(pairs, np.eye(4), np.eye(4), pose)
         notes["all_joints"] = {"correspondences": len(corr), "mirrored_samples":
                                int(corr.mirrored.sum())}  # fmt: skip
+        # The robust fit's inliers by plain least squares (every joint alike, no confidence or
+        # Tukey weights): the weights are a choice the data do not make, so the pose's
+        # dependence on it belongs to its uncertainty.
+        d = np.linalg.norm(apply(pose, corr.src) - corr.dst, axis=1)
+        inl = d < TUKEY_C * 1.4826 * float(np.median(d)) if len(d) else d > 0
+        if inl.sum() >= 3:
+            alternatives["all_joints_least_squares"] = fit(corr.src[inl], corr.dst[inl])
     if chosen != "configured":
         for key in ("view_bias_mm", "view_bias_sd_mm"):
             if not pipes.get(chosen, (False, False))[1]:

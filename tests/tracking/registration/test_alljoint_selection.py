@@ -167,7 +167,9 @@ def test_joint_resampling_covers_a_bias_of_each_joint_that_time_blocks_cannot_se
     from tracking.registration.uncertainty import joint_groups
 
     groups = joint_groups(N_JOINTS)
-    inside_time, inside_both, widths = [], [], []
+    inside_time: list[bool] = []
+    inside_both: list[bool] = []
+    widths: list[float] = []
     for seed in range(12):
         pairs, _ = _pairs(TRUE, n=450, noise_m=0.01, seed=seed)
         rng = np.random.default_rng(100 + seed)
