@@ -148,22 +148,19 @@ def fit_all_joints(
     model: Model,
     fit_height: bool = True,
     sample_weight: FloatArray | None = None,
-    joint_weight: FloatArray | None = None,
     rounds: int = ROUNDS,
 ) -> tuple[RigidFit, JointCorrespondences] | FitFailed:
     """The all-joint pose between the frames ``to_a`` / ``to_b`` from ``start`` ``(4, 4)``
     (a pose of the same frames, e.g. the centre-axis fit): front/rear relabelling and the
-    robust fit, ``rounds`` times. ``sample_weight`` ``(N,)`` >= 0 per paired instant,
-    ``joint_weight`` ``(25,)`` >= 0 per joint (a joint resample of the bootstrap)."""
+    robust fit, ``rounds`` times. ``sample_weight`` ``(N,)`` >= 0 per paired instant."""
     n = len(pairs)
     sw = np.ones(n) if sample_weight is None else np.asarray(sample_weight, dtype=np.float64)
-    jw = np.ones(pairs.a.shape[1]) if joint_weight is None else np.asarray(joint_weight, float)
     pose = start
     result: RigidFit | FitFailed = FitFailed("no round ran")
     corr: JointCorrespondences | None = None
     for _ in range(rounds):
         corr = joint_correspondences(pairs, to_a, to_b, pose)
-        w = corr.weight * sw[corr.sample] * jw[corr.joint]
+        w = corr.weight * sw[corr.sample]
         keep = w > 0
         if keep.sum() < 30:
             return FitFailed(f"{int(keep.sum())} joint correspondences; at least 30 are needed")

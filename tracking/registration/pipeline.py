@@ -581,11 +581,11 @@ def _select_steps(
         # the cameras (the neck planes of squats do not level them).
         fa, fb, m = (ta, tb, model) if floors else (np.eye(4), np.eye(4), "full")
 
-        def all_joint_fitter(sw: FloatArray, jw: FloatArray | None = None) -> FloatArray | None:
+        def all_joint_fitter(sw: FloatArray) -> FloatArray | None:
             fb_sw = replane(sw) if floors and replane is not None else fb
             res = fit_all_joints(
                 pairs, fa, fb_sw, fa @ configured @ invert(fb_sw), model=m,
-                fit_height=fit_height, sample_weight=sw, joint_weight=jw,
+                fit_height=fit_height, sample_weight=sw,
             )  # fmt: skip
             return None if isinstance(res, FitFailed) else invert(fa) @ res[0].b_to_a @ fb_sw
 
@@ -614,13 +614,6 @@ def _select_steps(
         corr = joint_correspondences(pairs, np.eye(4), np.eye(4), pose)
         notes["all_joints"] = {"correspondences": len(corr), "mirrored_samples":
                                int(corr.mirrored.sum())}  # fmt: skip
-        # The robust fit's inliers by plain least squares (every joint alike, no confidence or
-        # Tukey weights): the weights are a choice the data do not make, so the pose's
-        # dependence on it belongs to its uncertainty.
-        d = np.linalg.norm(apply(pose, corr.src) - corr.dst, axis=1)
-        inl = d < TUKEY_C * 1.4826 * float(np.median(d)) if len(d) else d > 0
-        if inl.sum() >= 3:
-            alternatives["all_joints_least_squares"] = fit(corr.src[inl], corr.dst[inl])
     if chosen != "configured":
         for key in ("view_bias_mm", "view_bias_sd_mm"):
             if not pipes.get(chosen, (False, False))[1]:

@@ -83,18 +83,6 @@ def combined_bound(bootstrap_ci95: float, model: float) -> float:
     return float(BOOTSTRAP_K * bootstrap_ci95 + MODEL_K * model)
 
 
-def joint_groups(n_joints: int) -> npt.NDArray[np.int64]:
-    """``(n_joints,)`` group of each joint for the joint resampling: a joint and its mirror
-    image (left/right) form one group, as their errors go together (the body tracker places
-    both from the same silhouette)."""
-    from tracking.body import MIRROR
-
-    mirror = np.asarray(MIRROR)[:n_joints]
-    lo = np.minimum(np.arange(n_joints), mirror)
-    _, group = np.unique(lo, return_inverse=True)
-    return np.asarray(group, dtype=np.int64)
-
-
 @dataclass(frozen=True)
 class PoseUncertainty:
     """95 % bounds and rms spreads of a pose (module docstring); ``resamples`` that ran."""
@@ -159,18 +147,14 @@ def block_bootstrap(
     block_s: float = BLOCK_S,
     seed: int = 0,
     model: ModelSpread | None = None,
-    joints: int | None = None,
 ) -> PoseUncertainty | None:
     """Bootstrap ``fitter`` (per-sample weights -> pose) around ``b_to_a`` ``(4, 4)`` over
     blocks of the sample times ``t_ns`` ``(N,)``; ``person_b`` ``(3,)`` where the person
     stood in b's frame. With ``residuals`` ``(N, 3)`` (the fit's per-sample residual vectors)
     a block is at least three of their correlation times long (:func:`correlation_time_s`),
-    so that blocks are nearly independent. With ``joints`` (the fit uses that many joints and
-    ``fitter`` takes a second argument, per-joint weights) every resample also draws the
-    joints' left/right groups (:func:`joint_groups`) with replacement: each joint's own
-    systematic error is the same at every instant, and only resampling the joints sees it.
-    ``model`` (:func:`model_spread`) is added to the bounds (:func:`combined_bound`).
-    ``None`` when the walk has fewer than :data:`MIN_BLOCKS` blocks."""
+    so that blocks are nearly independent. ``model`` (:func:`model_spread`) is added to the
+    bounds (:func:`combined_bound`). ``None`` when the walk has fewer than
+    :data:`MIN_BLOCKS` blocks."""
     if len(t_ns) == 0:
         return None
     if residuals is not None:
@@ -184,16 +168,9 @@ def block_bootstrap(
     rng = np.random.default_rng(seed)
     rot, trans, person = [], [], []
     centre = apply(b_to_a, person_b[None])[0]
-    groups = joint_groups(joints) if joints else None
-    n_groups = int(groups.max()) + 1 if groups is not None else 0
     for _ in range(resamples):
         counts = np.bincount(rng.integers(0, n_blocks, n_blocks), minlength=n_blocks)
-        sw = counts[label].astype(np.float64)
-        if groups is not None:
-            drawn = np.bincount(rng.integers(0, n_groups, n_groups), minlength=n_groups)
-            pose = fitter(sw, drawn[groups].astype(np.float64))  # type: ignore[call-arg]
-        else:
-            pose = fitter(sw)
+        pose = fitter(counts[label].astype(np.float64))
         if pose is None:
             continue
         rot.append(_angle_deg(pose[:3, :3] @ b_to_a[:3, :3].T))

@@ -159,55 +159,6 @@ def test_correlation_time_of_white_and_smooth_residuals() -> None:
     assert 0.5 < correlation_time_s(t, smooth) < 1.5
 
 
-def test_joint_resampling_covers_a_bias_of_each_joint_that_time_blocks_cannot_see() -> None:
-    """Each joint misplaced by b the same way at every instant (20 mm, a direction of its own,
-    left and right alike): resampling time blocks alone sees none of it and its bounds miss
-    the true pose; resampling the joints' groups too covers it at least 90 % of the time,
-    and the bounds stay usable (under 2 deg)."""
-    from tracking.registration.uncertainty import joint_groups
-
-    groups = joint_groups(N_JOINTS)
-    inside_time: list[bool] = []
-    inside_both: list[bool] = []
-    widths: list[float] = []
-    for seed in range(12):
-        pairs, _ = _pairs(TRUE, n=450, noise_m=0.01, seed=seed)
-        rng = np.random.default_rng(100 + seed)
-        per_group = rng.normal(0.0, 0.02, (int(groups.max()) + 1, 3))
-        biased = Pairs(pairs.t_ns, pairs.a, pairs.b + per_group[groups][None], pairs.states_a,
-                       pairs.states_b)  # fmt: skip
-        est = fit_all_joints(biased, np.eye(4), np.eye(4), TRUE, model="full")[0].b_to_a  # type: ignore[index]
-
-        def fitter(
-            sw: np.ndarray, jw: np.ndarray | None = None, est: np.ndarray = est, p: Pairs = biased
-        ) -> np.ndarray:
-            return fit_all_joints(
-                p,
-                np.eye(4),
-                np.eye(4),
-                est,
-                model="full",
-                sample_weight=sw,
-                joint_weight=jw,
-                rounds=1,
-            )[0].b_to_a  # type: ignore[index]
-
-        person = np.median(biased.b[:, Joint.Neck], axis=0)
-        rot = _angle(est[:3, :3].T @ TRUE[:3, :3])
-        org = np.linalg.norm(est[:3, 3] - TRUE[:3, 3]) * 1000
-        for joints, inside in ((None, inside_time), (N_JOINTS, inside_both)):
-            unc = block_bootstrap(
-                biased.t_ns, est, fitter, person, seed=seed, joints=joints, resamples=20
-            )
-            assert unc is not None
-            inside.append(rot <= unc.rotation_ci95_deg and org <= unc.translation_ci95_mm)
-            if joints:
-                widths.append(unc.rotation_ci95_deg)
-    assert np.mean(inside_time) < 0.5, inside_time
-    assert np.mean(inside_both) >= 0.9, inside_both
-    assert max(widths) < 2.0, widths
-
-
 def test_model_spread_is_the_largest_disagreement_and_adds_to_the_bound() -> None:
     from tracking.registration.uncertainty import combined_bound, model_spread
 
