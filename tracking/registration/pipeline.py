@@ -77,7 +77,7 @@ from tracking.registration.rigid import (
     invert,
 )
 from tracking.registration.selection import Fitter, select
-from tracking.registration.uncertainty import PLAUSIBLE_SHARE, block_bootstrap, model_spread
+from tracking.registration.uncertainty import block_bootstrap, model_spread
 from tracking.registration.viewbias import (
     CENTRE_JOINTS,
     ViewBiasFit,
@@ -590,7 +590,7 @@ def _select_steps(
             return None if isinstance(res, FitFailed) else invert(fa) @ res[0].b_to_a @ fb_sw
 
         fitters["all_joints"] = all_joint_fitter
-    scores: dict[str, float] = {}
+    rivals: list[str] = []
     if config.all_joints is True:
         chosen = "all_joints"
         notes["selection"] = {"chosen": chosen, "forced": True}
@@ -599,10 +599,10 @@ def _select_steps(
         # that model a systematic error (balance, view bias) need not lower a raw residual.
         sel = select(pairs, fitters, plain="configured" if "configured" in fitters else "plain")
         chosen = sel.chosen
-        scores = sel.scores_mm
+        rivals = sel.indistinguishable()
         notes["selection"] = {"chosen": chosen, "held_out_mm": sel.scores_mm}
     notes["selected_steps"] = _chosen_steps(chosen, pipes, config)
-    alternatives = _plausible(fitters, scores, chosen, len(pairs))
+    alternatives = _plausible(fitters, rivals, len(pairs))
     if chosen == "configured":
         return result.b_to_a, result.inliers, fitters[chosen], alternatives
     pose = fitters[chosen](np.ones(len(pairs)))
@@ -623,23 +623,14 @@ def _select_steps(
     return ta @ pose @ invert(tb), inliers, fitters[chosen], alternatives
 
 
-def _plausible(
-    fitters: dict[str, Fitter], scores_mm: dict[str, float], chosen: str, n: int
-) -> dict[str, FloatArray]:
-    """Full-data poses (camera space) of the candidates other than ``chosen`` whose held-out
-    score is within :data:`~tracking.registration.uncertainty.PLAUSIBLE_SHARE` of the best:
-    models the data cannot tell apart from the chosen one, so that their disagreement is part
-    of the pose's uncertainty (:func:`~tracking.registration.uncertainty.model_spread`)."""
-    finite = [v for v in scores_mm.values() if np.isfinite(v)]
-    if not finite:
-        return {}
-    best = min(finite)
+def _plausible(fitters: dict[str, Fitter], rivals: list[str], n: int) -> dict[str, FloatArray]:
+    """Full-data poses (camera space) of the candidates the held-out blocks cannot tell apart
+    from the chosen one (``rivals``, :meth:`~tracking.registration.selection.Selection.
+    indistinguishable`), so that their disagreement is part of the pose's uncertainty
+    (:func:`~tracking.registration.uncertainty.model_spread`)."""
     out: dict[str, FloatArray] = {}
-    for name, fitter in fitters.items():
-        score = scores_mm.get(name, float("inf"))
-        if name == chosen or not score <= (1.0 + PLAUSIBLE_SHARE) * best:
-            continue
-        pose = fitter(np.ones(n))
+    for name in rivals:
+        pose = fitters[name](np.ones(n))
         if pose is not None:
             out[name] = pose
     return out

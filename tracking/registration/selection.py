@@ -60,11 +60,30 @@ def held_out_score(pairs: Pairs, b_to_a: FloatArray, mask: npt.NDArray[np.bool_]
 @dataclass(frozen=True)
 class Selection:
     """The chosen candidate, every candidate's mean held-out score (mm; ``inf`` where a fold
-    failed) and the plain candidate's name."""
+    failed), the plain candidate's name and every candidate's score per fold (mm)."""
 
     chosen: str
     scores_mm: dict[str, float] = field(default_factory=dict)
     plain: str = "plain"
+    fold_mm: dict[str, list[float]] = field(default_factory=dict)
+
+    def indistinguishable(self) -> list[str]:
+        """The candidates other than the chosen one that the held-out blocks cannot tell
+        apart from it: their mean score is worse by no more than one standard error of the
+        paired per-fold differences (the one-standard-error rule, Hastie, Tibshirani and
+        Friedman, "The Elements of Statistical Learning", 2009, 7.10)."""
+        ref = np.asarray(self.fold_mm.get(self.chosen, []), dtype=np.float64)
+        out = []
+        for name, folds in self.fold_mm.items():
+            d = np.asarray(folds, dtype=np.float64) - ref
+            if name == self.chosen or len(d) < 2 or len(d) != len(ref):
+                continue
+            if not np.isfinite(d).all():
+                continue
+            se = float(np.std(d, ddof=1)) / np.sqrt(len(d))
+            if float(np.mean(d)) <= se:
+                out.append(name)
+        return out
 
 
 def select(
@@ -79,20 +98,21 @@ def select(
     ``plain`` names the incumbent every other must beat by ``margin``."""
     labels = time_blocks(len(pairs), folds)
     scores: dict[str, float] = {}
+    per_fold: dict[str, list[float]] = {}
     for name, fitter in fitters.items():
-        total = 0.0
+        per_fold[name] = []
         for k in range(folds):
             held = labels == k
             pose = fitter((~held).astype(np.float64))
             if pose is None:
-                total = float("inf")
+                per_fold[name] = [float("inf")] * folds
                 break
-            total += held_out_score(pairs, pose, held)
-        scores[name] = total / folds * 1000.0
+            per_fold[name].append(held_out_score(pairs, pose, held) * 1000.0)
+        scores[name] = float(np.mean(per_fold[name]))
     best = min(scores, key=lambda s: scores[s])
     chosen = plain
     if np.isfinite(scores[best]) and (
         not np.isfinite(scores[plain]) or scores[best] < (1.0 - margin) * scores[plain]
     ):
         chosen = best
-    return Selection(chosen, {k: round(v, 2) for k, v in scores.items()}, plain)
+    return Selection(chosen, {k: round(v, 2) for k, v in scores.items()}, plain, per_fold)

@@ -37,9 +37,6 @@ BLOCK_S: Final = 2.0
 RESAMPLES: Final = 40
 #: Fewest blocks for a bootstrap (fewer: the walk is too short to say).
 MIN_BLOCKS: Final = 5
-#: A candidate of the model selection whose held-out score is within this share of the best
-#: one is a model the data cannot reject (:func:`model_spread`).
-PLAUSIBLE_SHARE: Final = 0.1
 #: Weight of the model spread in the 95 % bound (:func:`combined_bound`).
 MODEL_K: Final = 1.0
 #: Inflation of the bootstrap's bound (:func:`combined_bound`).

@@ -173,3 +173,18 @@ def test_model_spread_is_the_largest_disagreement_and_adds_to_the_bound() -> Non
     assert np.isclose(spread.at_person_mm, np.radians(0.5) * 2.5 * 1000, rtol=0.01)
     assert model_spread(TRUE, {}, person_b).rotation_deg == 0.0
     assert combined_bound(1.0, 0.5) == 1.5  # a bias adds linearly, not in quadrature
+
+
+def test_rivals_are_the_candidates_within_one_standard_error_of_the_chosen() -> None:
+    from tracking.registration.selection import Selection
+
+    sel = Selection(
+        "best",
+        fold_mm={
+            "best": [20.0, 22.0, 21.0, 23.0],
+            "noisy": [19.0, 25.0, 20.0, 24.5],  # worse by 0.6 on average, SE 0.9: a rival
+            "worse": [22.0, 24.0, 23.0, 25.0],  # worse by 2 in every block: rejected
+            "failed": [float("inf")] * 4,
+        },
+    )
+    assert sel.indistinguishable() == ["noisy"]
