@@ -77,7 +77,7 @@ from tracking.registration.rigid import (
     invert,
 )
 from tracking.registration.selection import Fitter, select
-from tracking.registration.uncertainty import block_bootstrap
+from tracking.registration.uncertainty import block_bootstrap, model_spread
 from tracking.registration.viewbias import (
     CENTRE_JOINTS,
     ViewBiasFit,
@@ -447,8 +447,9 @@ def _register_ours(
     y = result.b_to_a
     inliers = result.inliers
     fitter: Fitter | None = None
+    alternatives: dict[str, FloatArray] = {}
     if config.select or config.all_joints:
-        y, inliers, fitter = _select_steps(
+        y, inliers, fitter, alternatives = _select_steps(
             a, b, pairs, frames, result, ta, tb, model, fit_height, floors, offset, notes,
             config, robust, replane,
         )  # fmt: skip
@@ -467,9 +468,11 @@ def _register_ours(
             )
         person_b = np.median(pairs.neck_b, axis=0)
         resid = pairs.neck_a - apply(b_to_a, pairs.neck_b)
+        spread = model_spread(b_to_a, alternatives, person_b)
         unc = block_bootstrap(
-            pairs.t_ns, b_to_a, fitter, person_b, residuals=resid, seed=config.seed
-        )
+            pairs.t_ns, b_to_a, fitter, person_b, residuals=resid, seed=config.seed,
+            model=spread,
+        )  # fmt: skip
         notes["uncertainty"] = None if unc is None else unc.to_dict()
     q = assess(
         a.sensor_id, b.sensor_id, pairs.neck_a, pairs.neck_b, b_to_a, inliers,
@@ -544,12 +547,13 @@ def _select_steps(
     config: RegistrationConfig,
     robust: Callable[..., RigidFit | FitFailed],
     replane: Callable[[FloatArray], FloatArray] | None = None,
-) -> tuple[FloatArray, npt.NDArray[np.bool_], Fitter]:
+) -> tuple[FloatArray, npt.NDArray[np.bool_], Fitter, dict[str, FloatArray]]:
     """Model selection on held-out time blocks (:mod:`~tracking.registration.selection`):
     the plain fit (the configured joints, no balance, no view bias), the configured steps,
     each configured step alone, the centre-axis joints or the Neck alone, and the all-joint
     fit when the neck path cannot constrain the pose (or ``all_joints``). Returns the chosen
-    pose in the fit's frames, its neck inliers and its fitter (camera space)."""
+    pose in the fit's frames, its neck inliers, its fitter (camera space) and the plausible
+    alternatives' full-data poses (camera space; :func:`_plausible`)."""
     configured = invert(ta) @ result.b_to_a @ tb
     up_a = a.floor.normal if floors and a.floor is not None else None
     q0 = assess(
@@ -586,6 +590,7 @@ def _select_steps(
             return None if isinstance(res, FitFailed) else invert(fa) @ res[0].b_to_a @ fb_sw
 
         fitters["all_joints"] = all_joint_fitter
+    rivals: list[str] = []
     if config.all_joints is True:
         chosen = "all_joints"
         notes["selection"] = {"chosen": chosen, "forced": True}
@@ -594,14 +599,17 @@ def _select_steps(
         # that model a systematic error (balance, view bias) need not lower a raw residual.
         sel = select(pairs, fitters, plain="configured" if "configured" in fitters else "plain")
         chosen = sel.chosen
+        rivals = sel.indistinguishable()
         notes["selection"] = {"chosen": chosen, "held_out_mm": sel.scores_mm}
     notes["selected_steps"] = _chosen_steps(chosen, pipes, config)
+    alternatives = _plausible(fitters, rivals, len(pairs))
     if chosen == "configured":
-        return result.b_to_a, result.inliers, fitters[chosen]
+        return result.b_to_a, result.inliers, fitters[chosen], alternatives
     pose = fitters[chosen](np.ones(len(pairs)))
     if pose is None:  # the full data failed where the folds did not: keep the configured fit
         notes["selection"]["chosen"] = "configured"
-        return result.b_to_a, result.inliers, fitters.get("configured", fitters["plain"])
+        fallback = fitters.get("configured", fitters["plain"])
+        return result.b_to_a, result.inliers, fallback, alternatives
     if chosen == "all_joints":
         corr = joint_correspondences(pairs, np.eye(4), np.eye(4), pose)
         notes["all_joints"] = {"correspondences": len(corr), "mirrored_samples":
@@ -612,7 +620,20 @@ def _select_steps(
                 notes.pop(key, None)
     r = np.linalg.norm(pairs.neck_a - apply(pose, pairs.neck_b), axis=1)
     inliers = r < max(config.inlier_threshold_m, 3.0 * float(np.median(r)))
-    return ta @ pose @ invert(tb), inliers, fitters[chosen]
+    return ta @ pose @ invert(tb), inliers, fitters[chosen], alternatives
+
+
+def _plausible(fitters: dict[str, Fitter], rivals: list[str], n: int) -> dict[str, FloatArray]:
+    """Full-data poses (camera space) of the candidates the held-out blocks cannot tell apart
+    from the chosen one (``rivals``, :meth:`~tracking.registration.selection.Selection.
+    indistinguishable`), so that their disagreement is part of the pose's uncertainty
+    (:func:`~tracking.registration.uncertainty.model_spread`)."""
+    out: dict[str, FloatArray] = {}
+    for name in rivals:
+        pose = fitters[name](np.ones(n))
+        if pose is not None:
+            out[name] = pose
+    return out
 
 
 def _chosen_steps(

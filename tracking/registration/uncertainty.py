@@ -37,6 +37,47 @@ BLOCK_S: Final = 2.0
 RESAMPLES: Final = 40
 #: Fewest blocks for a bootstrap (fewer: the walk is too short to say).
 MIN_BLOCKS: Final = 5
+#: Weight of the model spread in the 95 % bound (:func:`combined_bound`).
+MODEL_K: Final = 1.0
+#: Inflation of the bootstrap's bound (:func:`combined_bound`).
+BOOTSTRAP_K: Final = 1.0
+
+
+@dataclass(frozen=True)
+class ModelSpread:
+    """How far the plausible alternative models' poses lie from the chosen one: the largest
+    rotation (deg), camera-origin (mm) and at-person (mm) differences, and their names."""
+
+    rotation_deg: float
+    translation_mm: float
+    at_person_mm: float
+    models: tuple[str, ...]
+
+
+def model_spread(
+    b_to_a: FloatArray, alternatives: dict[str, FloatArray], person_b: FloatArray
+) -> ModelSpread:
+    """:class:`ModelSpread` of the ``alternatives`` ``{name: (4, 4)}`` around ``b_to_a``
+    ``(4, 4)`` (camera space); zeros without alternatives. ``person_b`` ``(3,)`` where the
+    person stood in b's frame."""
+    if not alternatives:
+        return ModelSpread(0.0, 0.0, 0.0, ())
+    centre = apply(b_to_a, person_b[None])[0]
+    rot = [_angle_deg(p[:3, :3] @ b_to_a[:3, :3].T) for p in alternatives.values()]
+    poses = list(alternatives.values())
+    trans = [float(np.linalg.norm(p[:3, 3] - b_to_a[:3, 3])) * 1000.0 for p in poses]
+    person = [
+        float(np.linalg.norm(apply(p, person_b[None])[0] - centre)) * 1000.0
+        for p in alternatives.values()
+    ]
+    return ModelSpread(max(rot), max(trans), max(person), tuple(alternatives))
+
+
+def combined_bound(bootstrap_ci95: float, model: float) -> float:
+    """The 95 % bound of one figure: the bootstrap's bound of the random error plus the model
+    spread, added linearly (a systematic error does not average out against the random one,
+    so it is not added in quadrature; the usual bound for an uncorrected bias)."""
+    return float(BOOTSTRAP_K * bootstrap_ci95 + MODEL_K * model)
 
 
 @dataclass(frozen=True)
@@ -52,9 +93,19 @@ class PoseUncertainty:
     resamples: int
     blocks: int
     block_s: float
+    bootstrap_rotation_ci95_deg: float = 0.0
+    bootstrap_translation_ci95_mm: float = 0.0
+    bootstrap_at_person_ci95_mm: float = 0.0
+    model_rotation_deg: float = 0.0
+    model_translation_mm: float = 0.0
+    model_at_person_mm: float = 0.0
+    models: tuple[str, ...] = ()
 
-    def to_dict(self) -> dict[str, float | int]:
-        return {k: round(v, 3) if isinstance(v, float) else v for k, v in vars(self).items()}
+    def to_dict(self) -> dict[str, float | int | list[str]]:
+        return {
+            k: round(v, 3) if isinstance(v, float) else list(v) if isinstance(v, tuple) else v
+            for k, v in vars(self).items()
+        }
 
 
 def _angle_deg(r: FloatArray) -> float:
@@ -92,12 +143,14 @@ def block_bootstrap(
     resamples: int = RESAMPLES,
     block_s: float = BLOCK_S,
     seed: int = 0,
+    model: ModelSpread | None = None,
 ) -> PoseUncertainty | None:
     """Bootstrap ``fitter`` (per-sample weights -> pose) around ``b_to_a`` ``(4, 4)`` over
     blocks of the sample times ``t_ns`` ``(N,)``; ``person_b`` ``(3,)`` where the person
     stood in b's frame. With ``residuals`` ``(N, 3)`` (the fit's per-sample residual vectors)
     a block is at least three of their correlation times long (:func:`correlation_time_s`),
-    so that blocks are nearly independent. ``None`` when the walk has fewer than
+    so that blocks are nearly independent. ``model`` (:func:`model_spread`) is added to the
+    bounds (:func:`combined_bound`). ``None`` when the walk has fewer than
     :data:`MIN_BLOCKS` blocks."""
     if len(t_ns) == 0:
         return None
@@ -128,14 +181,22 @@ def block_bootstrap(
     # rms^2 / 3 per axis). With many blocks this is the chi(3) bound 1.61 rms; with few it
     # widens, as the spread itself is then uncertain.
     k = float(np.sqrt(f_dist.ppf(0.95, 3, n_blocks - 1)))
+    m = model or ModelSpread(0.0, 0.0, 0.0, ())
     return PoseUncertainty(
-        rotation_ci95_deg=k * r,
-        translation_ci95_mm=k * tr,
-        at_person_ci95_mm=k * pe,
+        rotation_ci95_deg=combined_bound(k * r, m.rotation_deg),
+        translation_ci95_mm=combined_bound(k * tr, m.translation_mm),
+        at_person_ci95_mm=combined_bound(k * pe, m.at_person_mm),
         rotation_sd_deg=r,
         translation_sd_mm=tr,
         at_person_sd_mm=pe,
         resamples=len(rot),
         blocks=n_blocks,
         block_s=block_s,
+        bootstrap_rotation_ci95_deg=k * r,
+        bootstrap_translation_ci95_mm=k * tr,
+        bootstrap_at_person_ci95_mm=k * pe,
+        model_rotation_deg=m.rotation_deg,
+        model_translation_mm=m.translation_mm,
+        model_at_person_mm=m.at_person_mm,
+        models=m.models,
     )

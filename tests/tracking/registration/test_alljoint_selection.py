@@ -157,3 +157,34 @@ def test_correlation_time_of_white_and_smooth_residuals() -> None:
     assert correlation_time_s(t, white) < 0.1
     smooth = np.stack([np.convolve(w, np.ones(30) / 30, mode="same") for w in white.T], axis=1)
     assert 0.5 < correlation_time_s(t, smooth) < 1.5
+
+
+def test_model_spread_is_the_largest_disagreement_and_adds_to_the_bound() -> None:
+    from tracking.registration.uncertainty import combined_bound, model_spread
+
+    person_b = np.array([0.0, 1.0, 2.5])
+    shifted = TRUE.copy()
+    shifted[:3, 3] += [0.0, 0.0, 0.012]
+    turned = as_transform(Rotation.from_euler("y", 46.5, degrees=True).as_matrix(), TRUE[:3, 3])
+    spread = model_spread(TRUE, {"shifted": shifted, "turned": turned}, person_b)
+    assert spread.models == ("shifted", "turned")
+    assert np.isclose(spread.rotation_deg, 0.5) and np.isclose(spread.translation_mm, 12.0)
+    # At the person: 12 mm from the shift, or 0.5 deg about +y at 2.5 m from that axis.
+    assert np.isclose(spread.at_person_mm, np.radians(0.5) * 2.5 * 1000, rtol=0.01)
+    assert model_spread(TRUE, {}, person_b).rotation_deg == 0.0
+    assert combined_bound(1.0, 0.5) == 1.5  # a bias adds linearly, not in quadrature
+
+
+def test_rivals_are_the_candidates_within_one_standard_error_of_the_chosen() -> None:
+    from tracking.registration.selection import Selection
+
+    sel = Selection(
+        "best",
+        fold_mm={
+            "best": [20.0, 22.0, 21.0, 23.0],
+            "noisy": [19.0, 25.0, 20.0, 24.5],  # worse by 0.6 on average, SE 0.9: a rival
+            "worse": [22.0, 24.0, 23.0, 25.0],  # worse by 2 in every block: rejected
+            "failed": [float("inf")] * 4,
+        },
+    )
+    assert sel.indistinguishable() == ["noisy"]
