@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis.errors import Unsatisfiable
 from schemathesis import GenerationMode
 
+from tests.waiting import REQUEST_S
 from tests.web.conftest import STATION, WORKER, add_user, login, make_recording
 from tests.web.test_sessions_assessments import upload
 from tracking.recording import write_recording
@@ -72,7 +73,12 @@ def fuzz(operation: Any, mode: GenerationMode, client: TestClient, failures: lis
     def run(case: Any) -> None:
         nonlocal ran
         ran += 1
-        response = case.call(headers=dict(client.headers), cookies=dict(client.cookies))
+        # A PDF on a loaded machine may take longer than schemathesis' 10 s default; an
+        # event stream is read until its timeout, so it keeps the short one.
+        timeout = 10.0 if case.path.endswith("/stream") else REQUEST_S
+        response = case.call(
+            headers=dict(client.headers), cookies=dict(client.cookies), timeout=timeout
+        )
         STATUSES[response.status_code] += 1
         try:
             assert response.status_code < 500, f"status {response.status_code}"
