@@ -149,3 +149,46 @@ def skeleton_words(description: str) -> str:
     if m:
         return _("%(sid)s (world frame)") % {"sid": m["sid"]}
     return description
+
+
+_UP_REGISTERED = re.compile(
+    r"^the registered world frame's \+y "
+    r"\((?:registration (?P<id>\d+) of (?P<when>.+?)|known poses)\)$"
+)
+_UP_FLOOR = re.compile(r"^the floor clip plane of camera (?P<sid>\S+)$")
+_UP_CAMERA = re.compile(r"^camera (?P<sid>\S+)'s own \+y \(no floor plane\)$")
+_UP_SKELETON = re.compile(
+    r"^the skeleton's standing vertical \(camera (?P<sid>\S+) has no floor plane; "
+    r"(?P<n>\d+) standing frames, \+-(?P<ci>[\d.]+) deg at 95 %\)$"
+)
+_UP_SENSOR = re.compile(r"^(?P<sid>\S+)'s \+y$")
+
+
+def vertical_words(source: str) -> str:
+    """Where the analysis' up came from (``Skeleton.up_source`` of ``web.analysis.engine``)
+    in the user's language; one of another form as it is."""
+    if source == "the world frame's +y":
+        return _("the world frame's +y")
+    m = _UP_REGISTERED.match(source)
+    if m:
+        if m["id"]:
+            return _("the registered world frame's +y (registration %(id)s of %(when)s)") % {
+                "id": m["id"], "when": m["when"]
+            }  # fmt: skip
+        return _("the registered world frame's +y (known poses)")
+    m = _UP_FLOOR.match(source)
+    if m:
+        return _("the floor clip plane of camera %(sid)s") % {"sid": m["sid"]}
+    m = _UP_CAMERA.match(source)
+    if m:
+        return _("camera %(sid)s's own +y (no floor plane)") % {"sid": m["sid"]}
+    m = _UP_SKELETON.match(source)
+    if m:
+        return _(
+            "the skeleton's standing vertical (camera %(sid)s has no floor plane; %(n)s "
+            "standing frames, ±%(ci)s° at 95 %%)"
+        ) % {"sid": m["sid"], "n": m["n"], "ci": m["ci"]}
+    m = _UP_SENSOR.match(source)
+    if m:
+        return _("%(sid)s's +y") % {"sid": m["sid"]}
+    return source

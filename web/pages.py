@@ -23,6 +23,7 @@ from web.method_names import (
     method_name,
     skeleton_words,
     value_words,
+    vertical_words,
 )
 
 
@@ -38,6 +39,7 @@ def make_templates(directory: Path) -> Jinja2Templates:
     env.filters["first_upper"] = _first_upper
     env.filters["value_words"] = value_words
     env.filters["skeleton_words"] = skeleton_words
+    env.filters["vertical_words"] = vertical_words
     env.globals["angle_words"] = ANGLE_WORDS
     catalog.install(env)
     return templates

@@ -99,6 +99,10 @@ def pages(app: FastAPI, sim_recording_file: Path) -> tuple[TestClient, list[str]
         f"/stations/{sid}",
         f"/stations/{sid}/edit",
         "/workers",
+        "/workers/new",
+        f"/workers/{wid}",
+        f"/workers/{wid}/edit",
+        f"/workers/{wid}/erase",
         "/sessions",
         "/sessions/new",
         f"/sessions/{a}",
@@ -127,9 +131,6 @@ PROPER_NAMES = {
     "EAWS (Ergonomic Assessment Worksheet, Schaub u. a. 2013)",
 }
 
-#: Pages another part of the app owns and translates (the worker pages).
-NOT_YET = {"/workers"}
-
 
 def test_every_page_in_german_holds_no_english(pages: tuple[TestClient, list[str]]) -> None:
     client, urls = pages
@@ -145,8 +146,6 @@ def test_every_page_in_german_holds_no_english(pages: tuple[TestClient, list[str
         r = client.get(url)
         assert r.status_code == 200, (url, r.status_code)
         assert '<html lang="de">' in r.text
-        if url in NOT_YET:
-            continue
         text = [t for t in visible(r.text) if t not in PROPER_NAMES]
         hits = [t for t in text if ENGLISH.search(t)]
         hits += [m for m in english_entries if any(m in t for t in text)]
@@ -179,5 +178,5 @@ def test_no_page_shows_the_engines_keys(pages: tuple[TestClient, list[str]], lan
             r"<text[^>]*>([^<]*(?:en1005_4|iso11226|level &gt;=)[^<]*)</text>", page
         )
         assert not shown, (url, shown)
-    session_page = client.get(urls[8]).text
+    session_page = client.get(next(u for u in urls if re.fullmatch(r"/sessions/\d+", u))).text
     assert "EN 1005-4" in session_page or "ISO 11226" in session_page  # critical postures

@@ -55,7 +55,9 @@ def test_no_floor_plane_the_sheet_names_the_skeletons_vertical(
     up = np.array(vertical["up"], dtype=float)
     assert np.degrees(np.arccos(abs(up[1]))) > 5.0
     assert vertical["warnings"] == [] and not vertical["upside_down"]
-    assert f"Vertical: {source}" in page
+    # The page words the stored source for people (± and ° instead of +- and deg).
+    shown = source.replace("+-", "±").replace(" deg at", "° at")
+    assert f"Vertical: {shown}" in page, source
     assert re.search(r"standing vertical is 0(\.\d)?° from it", page)
     assert "stands on its head" not in page
 

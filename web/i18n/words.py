@@ -17,6 +17,9 @@ VOCABULARY: tuple[str, ...] = (
     N_("default"),
     N_("missing"),
     N_("to enter"),
+    # a worker's sex
+    N_("female"),
+    N_("male"),
     # roles
     N_("admin"),
     N_("expert"),
