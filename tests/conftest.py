@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 from typing import Final
 
@@ -41,3 +42,23 @@ def shared_path(sub: str) -> Path:
 def shared_data(sub: str) -> Path:
     """Path of ``../shared/data/<sub>`` (see :func:`shared_path`: skip, or fail under CI)."""
     return shared_path(f"data/{sub}")
+
+
+def system_part(what: str, present: bool) -> None:
+    """Go on when ``present``; else skip the test, saying which part ``what`` is missing, or
+    fail it when ``CI=true`` (scripts/setup installs every system part a test needs, so in CI
+    a missing one is a broken set-up, not a reason to test less)."""
+    if present:
+        return
+    message = f"{what} not found: scripts/setup (scripts/system-deps.sh) installs it"
+    if CI:
+        pytest.fail(f"{message}; CI=true runs scripts/setup first", pytrace=False)
+    pytest.skip(message)
+
+
+def system_tool(name: str, package: str) -> str:
+    """Path of the command ``name`` from the Debian ``package`` (see :func:`system_part`)."""
+    path = shutil.which(name)
+    system_part(f"{name} (Debian package {package})", path is not None)
+    assert path is not None
+    return path

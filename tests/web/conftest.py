@@ -21,6 +21,7 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from sqlmodel import Session, col, select
 
+from tests.conftest import system_part
 from tests.waiting import PATIENCE_S
 from tracking.recording import Recording, SensorInfo, SensorStream, write_recording
 from tracking.sim import simulate
@@ -225,8 +226,9 @@ def as_postgres(*command: str) -> list[str]:
 @pytest.fixture(scope="session")
 def postgres_server() -> Iterator[str]:
     """A PostgreSQL 15 server for this test run on a free loopback port; yields its URL."""
-    if not (PG_BIN / "initdb").exists():
-        pytest.skip(f"PostgreSQL 15 not installed ({PG_BIN}/initdb missing): run scripts/setup")
+    system_part(
+        f"PostgreSQL 15 ({PG_BIN}/initdb, Debian package postgresql)", (PG_BIN / "initdb").exists()
+    )
     base = Path(tempfile.mkdtemp(prefix="ergotrack-pg-"))
     data, sockets = base / "data", base / "sockets"
     sockets.mkdir()

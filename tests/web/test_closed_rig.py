@@ -6,15 +6,17 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
 from fastapi.testclient import TestClient
 
+from tests.waiting import REQUEST_S, eventually
 from tests.web.conftest import add_user, login
 from tracking.recording import Recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, save_extrinsics
-from tracking.services.fusion_service import FusionSettings, create_fusion_app, wait_until
+from tracking.services.fusion_service import FusionSettings, create_fusion_app
 from tracking.services.keys import new_token
 from tracking.services.sensor_app import ServiceSettings, create_sensor_app
 from tracking.services.server import BackgroundServer
@@ -80,7 +82,7 @@ def bearer(token: str) -> dict[str, str]:
 
 
 def assert_refuses_all_but_the_key(url: str, paths: tuple[str, ...], token: str) -> None:
-    with httpx.Client(base_url=url, timeout=10) as c:
+    with httpx.Client(base_url=url, timeout=REQUEST_S) as c:
         for path in paths:
             for headers in ({}, bearer(WRONG), {"authorization": token}, bearer(token[:-1])):
                 r = c.get(path, headers=headers)
@@ -100,10 +102,17 @@ def test_every_sensor_refuses_a_missing_or_wrong_key(sensor_urls: list[str]) -> 
 def test_the_fusion_service_reads_closed_sensors_with_their_key_and_is_closed_itself(
     fusion_url: str,
 ) -> None:
-    with httpx.Client(base_url=fusion_url, timeout=10, headers=bearer(FUSION_TOKEN)) as c:
-        assert wait_until(lambda: c.get("fusion/status").json()["fused_frames"] > 30, 30)
-        status = c.get("fusion/status").json()
-        assert all(n["online"] and n["frames"] > 0 for n in status["sensors"]), status
+    with httpx.Client(base_url=fusion_url, timeout=REQUEST_S, headers=bearer(FUSION_TOKEN)) as c:
+        status: dict[str, Any] = {}
+
+        def fusing_every_sensor() -> bool:
+            # A sensor whose lines are late on a loaded machine is offline until its next one.
+            status.update(c.get("fusion/status").json())
+            return status["fused_frames"] > 30 and all(
+                n["online"] and n["frames"] > 0 for n in status["sensors"]
+            )
+
+        eventually(fusing_every_sensor, "30 fused frames, every sensor online")
         assert all("unauthorized" not in n["rejected"] for n in status["sensors"])
         # The per-hop figures the benchmark reads: capture to arrival here, and this
         # process's event loop.
@@ -111,7 +120,7 @@ def test_the_fusion_service_reads_closed_sensors_with_their_key_and_is_closed_it
         assert c.get("status").json()["loop"]["lag_ms"] is not None
     assert_refuses_all_but_the_key(fusion_url, FUSION_PATHS, FUSION_TOKEN)
     # Its control and registration too (the sensors' key is not the fusion service's).
-    with httpx.Client(base_url=fusion_url, timeout=10) as c:
+    with httpx.Client(base_url=fusion_url, timeout=REQUEST_S) as c:
         for headers in ({}, bearer(WRONG), bearer(SENSOR_TOKEN)):
             assert c.post("registration/start", headers=headers).status_code == 401
             assert c.post("registration/accept", headers=headers).status_code == 401
@@ -123,13 +132,14 @@ def test_a_fusion_service_without_the_sensors_key_fuses_nothing(
 ) -> None:
     server = closed_fusion(sensor_urls, extrinsics_path, sensor_token)
     try:
-        with httpx.Client(base_url=server.url, timeout=10, headers=bearer(FUSION_TOKEN)) as c:
+        key = bearer(FUSION_TOKEN)
+        with httpx.Client(base_url=server.url, timeout=REQUEST_S, headers=key) as c:
 
             def refused_twice() -> bool:
                 nodes = c.get("fusion/status").json()["sensors"]
                 return all(n["rejected"].get("unauthorized", 0) >= 2 for n in nodes)
 
-            assert wait_until(refused_twice, 30)
+            eventually(refused_twice, "every sensor refused the key twice")
             status = c.get("fusion/status").json()
             assert status["frames_in"] == 0
             for node in status["sensors"]:
@@ -140,7 +150,7 @@ def test_a_fusion_service_without_the_sensors_key_fuses_nothing(
 
 
 def web_client(tmp_path: Path, fusion_url: str, token: str) -> tuple[TestClient, HttpFusionLink]:
-    link = HttpFusionLink(fusion_url, token)
+    link = HttpFusionLink(fusion_url, token, timeout_s=REQUEST_S)
     app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
     add_user(app, "eva")
     return login(app, "eva"), link

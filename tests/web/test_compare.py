@@ -4,7 +4,6 @@ overhead reach). API, page, PDF and the errors."""
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import tomllib
 from importlib import resources
@@ -14,6 +13,7 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
+from tests.conftest import system_tool
 from tests.web.conftest import STATION, WORKER
 from tests.web.test_sessions_assessments import upload
 from tracking.recording import write_recording
@@ -91,13 +91,15 @@ def test_compare_two_sessions(
 
     pdf = expert.get("/api/sessions/compare.pdf", params={"a": a, "b": b})
     assert pdf.status_code == 200 and pdf.content[:5] == b"%PDF-"
-    if shutil.which("pdftotext"):
-        path = tmp_path / "compare.pdf"
-        path.write_bytes(pdf.content)
-        text = subprocess.run(
-            ["pdftotext", "-layout", str(path), "-"], capture_output=True, text=True, check=True
-        ).stdout
-        assert "Sessions compared" in text and "EAWS total points" in text
+    path = tmp_path / "compare.pdf"
+    path.write_bytes(pdf.content)
+    text = subprocess.run(
+        [system_tool("pdftotext", "poppler-utils"), "-layout", str(path), "-"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    assert "Sessions compared" in text and "EAWS total points" in text
 
 
 def test_compare_bad_input_is_a_clear_error(

@@ -10,7 +10,6 @@ checks the PDF's text (pdftotext: station, worker, the RULA value) and renders p
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 import time
 from collections.abc import Iterator
@@ -20,7 +19,9 @@ from typing import Any
 import httpx
 import pytest
 from fastapi import FastAPI
+from playwright import sync_api
 
+from tests.conftest import system_part, system_tool
 from tests.waiting import PATIENCE_S, REQUEST_S
 from tests.web.conftest import PASSWORD, add_user, login
 from tests.web.test_analysis import imported
@@ -41,11 +42,17 @@ CHROMIUM_ARGS = [
     "--no-first-run",
 ]
 
-sync_api = pytest.importorskip("playwright.sync_api")
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists() or shutil.which("pdftoppm") is None,
-    reason="needs Debian's chromium and poppler-utils (scripts/system-deps.sh installs them)",
-)
+
+def need_chromium() -> None:
+    """Skip without Debian's Chromium, or fail under CI (:func:`tests.conftest.system_part`)."""
+    system_part(f"Debian's Chromium ({CHROMIUM}, Debian package chromium)", CHROMIUM.exists())
+
+
+@pytest.fixture(autouse=True)
+def _browser_and_poppler() -> None:
+    need_chromium()
+    system_tool("pdftotext", "poppler-utils")
+    system_tool("pdftoppm", "poppler-utils")
 
 
 @pytest.fixture

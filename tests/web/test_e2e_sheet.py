@@ -10,7 +10,6 @@ header), the same steps checked in the chosen language.
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
@@ -19,18 +18,21 @@ from typing import Any
 import httpx
 import pytest
 
+from tests.conftest import system_tool
 from tests.web.conftest import simulate_workshop
-from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, sync_api
+from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, need_chromium, sync_api
 from tracking.cli.demo_web import DEMO_USER, seed_and_login
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics
 from tracking.services.server import BackgroundServer
 from web.app import create_app
 from web.i18n.catalog import translations
 
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists() or shutil.which("pdftotext") is None,
-    reason="needs Debian's chromium and poppler-utils (scripts/system-deps.sh installs them)",
-)
+
+@pytest.fixture(autouse=True)
+def _browser_and_poppler() -> None:
+    need_chromium()
+    system_tool("pdftotext", "poppler-utils")
+
 
 #: What the worksheets show, on the page and in the PDF (the methods' own items).
 LAYOUT = (

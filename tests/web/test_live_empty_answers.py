@@ -5,7 +5,6 @@ a live recording stores the frames it received. In a real browser (Debian's Chro
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -14,8 +13,16 @@ import pytest
 from fastapi import FastAPI, Request
 from fastapi.responses import Response
 
+from tests.waiting import REQUEST_S, eventually
 from tests.web.conftest import PASSWORD, STATION, WORKER, add_user, login
-from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, sync_api, wait_for
+from tests.web.test_e2e_browser import (
+    CHROMIUM,
+    CHROMIUM_ARGS,
+    need_chromium,
+    patient,
+    sync_api,
+    wait_for,
+)
 from tests.web.test_live import fusion_url, scene  # noqa: F401 (fixtures)
 from tracking.services.server import BackgroundServer
 from web.app import create_app
@@ -23,7 +30,12 @@ from web.auth.models import Role
 from web.rig.link import HttpFusionLink
 from web.settings import Settings
 
-pytestmark = pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium")
+
+@pytest.fixture(autouse=True)
+def _browser() -> None:
+    need_chromium()
+
+
 FRAMES = ("frames/latest", "frames")
 
 
@@ -37,7 +49,7 @@ class Flaky:
         self.empty_answers = 0
         self._n = 0
         self._lock = threading.Lock()
-        self._client = httpx.Client(base_url=upstream.rstrip("/") + "/", timeout=10)
+        self._client = httpx.Client(base_url=upstream.rstrip("/") + "/", timeout=REQUEST_S)
         self.app = FastAPI()
         self.app.add_api_route("/{path:path}", self.proxy, methods=["GET", "POST"])
 
@@ -67,7 +79,7 @@ def test_the_live_view_survives_empty_answers_and_records_what_it_received(
     tmp_path: Path, flaky: tuple[Flaky, str]
 ) -> None:
     proxy, url = flaky
-    link = HttpFusionLink(url)
+    link = HttpFusionLink(url, timeout_s=REQUEST_S)
     app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
     add_user(app, "eva", Role.ADMIN)
     api = login(app, "eva")
@@ -77,26 +89,25 @@ def test_the_live_view_survives_empty_answers_and_records_what_it_received(
         with sync_api.sync_playwright() as p:
             browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
             try:
-                page = browser.new_page()
+                page = patient(browser.new_page())
                 page.goto(f"{base}/live")
                 page.fill("#f-username", "eva")
                 page.fill("#f-password", PASSWORD)
                 page.click("button[type=submit]")
                 page.wait_for_url(f"{base}/live")
                 alert = page.locator("#live-alert")
-                wait_for(page, lambda: alert.is_visible(), "a problem event is shown", 30)
+                wait_for(page, lambda: alert.is_visible(), "a problem event is shown")
                 assert "not JSON" in alert.inner_text()
                 assert "Connection lost" not in page.inner_text("#live-status")
                 proxy.release.set()
-                wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "frames", 30)
+                wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "frames")
                 assert not alert.is_visible()  # the problem is gone once frames come
                 count = int(page.inner_text("#live-count"))
-                wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers", 30)
+                wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers")
                 wait_for(
                     page,
                     lambda: int(page.inner_text("#live-count")) >= count + 5,
                     "frames go on arriving after 304s and empty answers",
-                    30,
                 )
                 assert "Connection lost" not in page.inner_text("#live-status")
             finally:
@@ -106,13 +117,13 @@ def test_the_live_view_survives_empty_answers_and_records_what_it_received(
         started = api.post("/api/live/recording/start", json={"station_id": sid, "worker_id": wid})
         assert started.status_code == 201, started.text
         seen = proxy.empty_answers
-        until = time.monotonic() + 60
-        while (
-            api.get("/api/live/recording").json()["frames_with_person"] < 40
-            or proxy.empty_answers < seen + 4
-        ):
-            assert time.monotonic() < until, api.get("/api/live/recording").json()
-            time.sleep(0.1)
+        eventually(
+            lambda: (
+                api.get("/api/live/recording").json()["frames_with_person"] >= 40
+                and proxy.empty_answers >= seen + 4
+            ),
+            "40 frames with the worker recorded, through 4 more empty answers",
+        )
         stopped = api.post("/api/live/recording/stop")
         assert stopped.status_code == 201, stopped.text
         assert stopped.json()["n_frames"] >= 40  # what it received is stored

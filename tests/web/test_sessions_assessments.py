@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
+from tests.conftest import system_tool
 from tests.web.conftest import STATION, WORKER, add_user, login
 from web.auth.models import Role
 
@@ -146,8 +146,8 @@ def test_an_admin_holds_the_expert_role_and_signs_off(
     assert response.status_code == 200 and response.json()["status"] == "final"
 
 
-@pytest.mark.skipif(shutil.which("pdftotext") is None, reason="poppler-utils not installed")
 def test_sheet_pdf(expert: TestClient, recording_file: Path, tmp_path: Path) -> None:
+    system_tool("pdftotext", "poppler-utils")
     sheet = make_sheet(expert, recording_file)
     expert.patch(f"/api/assessments/{sheet['id']}", json={"version": 1, "notes": "<b>not bold</b>"})
     response = expert.get(f"/api/assessments/{sheet['id']}/pdf")

@@ -4,13 +4,12 @@ neither its page nor its PDF; a revision is a new draft with the records as they
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
-import pytest
 from fastapi import FastAPI
 
+from tests.conftest import system_tool
 from tests.web.conftest import WORKER, add_user, login
 from tests.web.test_analysis import ROOF, imported
 from web.auth.models import Role
@@ -30,10 +29,10 @@ def pdf_text(pdf: bytes, tmp_path: Path, name: str) -> str:
     ).stdout
 
 
-@pytest.mark.skipif(shutil.which("pdftotext") is None, reason="poppler-utils not installed")
 def test_a_final_sheet_does_not_change_after_a_station_edit(
     app: FastAPI, sim_recording_file: Path, tmp_path: Path
 ) -> None:
+    system_tool("pdftotext", "poppler-utils")
     add_user(app, "root", Role.ADMIN)
     admin = login(app, "root")
     row = imported(admin, sim_recording_file)

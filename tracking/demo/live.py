@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import httpx
 import numpy as np
@@ -31,6 +32,15 @@ from tracking.services.server import BackgroundServer
 from tracking.services.sources import SimulatedSource
 from tracking.sim import Scenario
 from tracking.sim.motions import compile_script
+
+#: The longest the demo waits for one state of the rig (s): every service online, a
+#: registration finished, a task's frames fused. A bound for a hung rig, not a guess at the
+#: speed of a loaded machine; what the rig waits for is its state, never the clock.
+PATIENCE_S = 600.0
+#: Timeout of one request to the fusion service (s): a slow answer is not a failure.
+REQUEST_S = 60.0
+#: Walks (laps of the looping scenario) the registration may take before the demo gives up.
+REGISTRATION_WALKS = 3
 
 #: The tasks of the demo scenario, by simulator activity, and the station each belongs to.
 TASKS = {
@@ -89,20 +99,26 @@ class DemoRun:
 
 
 class _Collector(threading.Thread):
-    """Every fused frame of the fusion service, read over HTTP as any client would."""
+    """Every fused frame of the fusion service, read over HTTP as any client would, until
+    one captured at ``until_ns`` (reference clock) or later has come (or :attr:`stop`)."""
 
-    def __init__(self, url: str) -> None:
+    def __init__(self, url: str, until_ns: int) -> None:
         super().__init__(name="demo-collector", daemon=True)
         self.source = ServiceSource(url, wait_s=0.5)
+        self.until_ns = until_ns
         self.frames: list[SensorFrame] = []
         self.stop = threading.Event()
+        self.finished = threading.Event()
 
     def run(self) -> None:
-        for frame in self.source:
-            self.frames.append(frame)
-            if self.stop.is_set():
-                break
-        self.source.close()
+        try:
+            for frame in self.source:
+                self.frames.append(frame)
+                if self.stop.is_set() or frame.timestamp_ns >= self.until_ns:
+                    break
+        finally:
+            self.source.close()
+            self.finished.set()
 
 
 def _fused_recording(frames: list[SensorFrame], meta: dict[str, object]) -> Recording:
@@ -112,6 +128,15 @@ def _fused_recording(frames: list[SensorFrame], meta: dict[str, object]) -> Reco
     return Recording(
         sensors=(info,), streams={"fusion": SensorStream.from_frames("fusion", frames)}, meta=meta
     )
+
+
+def _wait_for(predicate: Callable[[], bool], what: Callable[[], str]) -> None:
+    """Poll ``predicate`` until it holds; after :data:`PATIENCE_S` fail with ``what()``."""
+    deadline = time.monotonic() + PATIENCE_S
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise ErgotrackError(f"the live rig hangs after {PATIENCE_S:.0f} s: {what()}")
+        time.sleep(0.2)
 
 
 def run_live_rig(
@@ -142,11 +167,12 @@ def run_live_rig(
     extrinsics_path = folder / "extrinsics.json"
     extrinsics_path.unlink(missing_ok=True)
     # Start the scenario two seconds from now, so every service is up at its first frame.
+    # The scenario loops (every camera alike): a walk that did not register, or tasks that
+    # began before the registration was accepted, come round again a lap later.
     epoch = time.time_ns() + 2 * NS_PER_S
-    sensors = [
-        BackgroundServer(create_sensor_app(SimulatedSource(recording, sid, epoch_ns=epoch)))
-        for sid in recording.streams
-    ]
+    cameras = [SimulatedSource(recording, sid, epoch_ns=epoch) for sid in recording.streams]
+    lap_s = cameras[0].span_ns / NS_PER_S
+    sensors = [BackgroundServer(create_sensor_app(c)) for c in cameras]
     started: list[BackgroundServer] = []
     ok = False
     try:
@@ -180,27 +206,45 @@ def run_live_rig(
             if progress is not None:
                 progress(what, 1.0)
 
-        with httpx.Client(base_url=fusion.url, timeout=10) as client:
+        with httpx.Client(base_url=fusion.url, timeout=REQUEST_S) as client:
+
+            def offline() -> list[str]:
+                nodes = client.get("fusion/status").json()["sensors"]
+                return [n["sensor_id"] or n["url"] for n in nodes if not n["online"]]
+
+            _wait_for(lambda: not offline(), lambda: f"sensors still offline: {offline()}")
             walk = windows["registration"]
-            wait_until_scenario(walk.t0_s + 0.3, "waiting for the rig")
-            seconds = walk.t1_s - walk.t0_s - 0.5
-            r = client.post(
-                "registration/start", params={"seconds": round(seconds, 1)}, headers=auth
-            )
-            if r.status_code != 200:
-                raise ErgotrackError(f"registration could not start: {r.text}")
-            say(f"registration: the worker walks around the car for {seconds:.0f} s")
-            wait_until_scenario(walk.t1_s, "registration walk")
-            deadline = time.monotonic() + 60
-            while (state := client.get("registration").json())["state"] in (
-                "capturing",
-                "registering",
-            ):
-                if time.monotonic() > deadline:
-                    raise ErgotrackError("registration did not finish within a minute")
-                time.sleep(0.2)
-            if state["state"] != "done":
-                raise ErgotrackError(f"registration failed: {state.get('failure')}")
+            state: dict[str, Any] = {}
+
+            def finished() -> bool:
+                state.clear()
+                state.update(client.get("registration").json())
+                return state["state"] not in ("capturing", "registering")
+
+            for attempt in range(1, REGISTRATION_WALKS + 1):
+                # The next walk with three quarters of it still ahead (on a loaded machine the
+                # services may come up after it began); the capture follows it to its end.
+                ahead = walk.t0_s + 0.25 * (walk.t1_s - walk.t0_s)
+                lap = max(0, int(np.ceil((scenario_s() - ahead) / lap_s)))
+                wait_until_scenario(lap * lap_s + walk.t0_s + 0.3, "waiting for the walk")
+                seconds = lap * lap_s + walk.t1_s - 0.2 - scenario_s()
+                r = client.post(
+                    "registration/start", params={"seconds": round(seconds, 1)}, headers=auth
+                )
+                if r.status_code != 200:
+                    raise ErgotrackError(f"registration could not start: {r.text}")
+                say(f"registration: the worker walks around the car for {seconds:.0f} s")
+                wait_until_scenario(lap * lap_s + walk.t1_s, "registration walk")
+                _wait_for(finished, lambda: f"registration still {state.get('state')}: {state}")
+                if state["state"] == "done":
+                    break
+                hints = "; ".join(state.get("progress", {}).get("hints", []))
+                if attempt == REGISTRATION_WALKS:
+                    raise ErgotrackError(
+                        f"registration failed on {attempt} walks: {state.get('failure')}"
+                        + (f" ({hints})" if hints else "")
+                    )
+                say(f"registration failed ({state.get('failure')}): the worker walks again")
             body = None
             if anchor is not None:
                 t, note = anchor(Extrinsics.from_dict(state["result"]))
@@ -211,12 +255,23 @@ def run_live_rig(
                 f"registration accepted: {pairs['pairs_covered']} camera pairs covered, "
                 f"stored in {extrinsics_path}"
             )
-            collector = _Collector(fusion.url)
-            collector.start()
+            # The tasks of the first lap that begins them after the fusion service has the
+            # registration and the collector reads it.
+            first = min(w.t0_s for k, w in windows.items() if k in TASKS)
             last = max(w.t1_s for k, w in windows.items() if k in TASKS)
-            wait_until_scenario(last + 0.5, "recording the three tasks")
-            collector.stop.set()
-            collector.join(timeout=5)
+            lap = max(0, int(np.ceil((scenario_s() + 1.0 - first) / lap_s)))
+            tasks_ns = epoch + int(lap * lap_s * NS_PER_S)
+            collector = _Collector(fusion.url, tasks_ns + int((last + 0.5) * NS_PER_S))
+            collector.start()
+            wait_until_scenario(lap * lap_s + last + 0.5, "recording the three tasks")
+            # Then every frame of the tasks, however late the fusion service delivers them.
+            _wait_for(
+                collector.finished.is_set,
+                lambda: (
+                    f"the fusion service delivered {len(collector.frames)} frames, none "
+                    "after the last task"
+                ),
+            )
             status = client.get("fusion/status").json()
         ok = True
     finally:
@@ -227,7 +282,7 @@ def run_live_rig(
     sessions: dict[str, Recording] = {}
     for activity, station in TASKS.items():
         w = windows[activity]
-        lo, hi = epoch + int(w.t0_s * NS_PER_S), epoch + int(w.t1_s * NS_PER_S)
+        lo, hi = tasks_ns + int(w.t0_s * NS_PER_S), tasks_ns + int(w.t1_s * NS_PER_S)
         picked = [f for f in frames if lo <= f.timestamp_ns <= hi]
         if len(picked) < 30:
             raise ErgotrackError(

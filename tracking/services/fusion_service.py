@@ -65,6 +65,9 @@ FUSION_INFO = SensorInfo(
 )
 #: Neck samples a pair needs in common before it counts as covered (about 3 s of walking).
 PAIR_SAMPLES_NEEDED = 90
+#: How long after its window a registration capture waits for sensors still delivering it
+#: (s): a bound for a hung sensor, not a guess at the delay of a loaded machine.
+CAPTURE_PATIENCE_S = 120.0
 
 
 @dataclass(frozen=True)
@@ -90,28 +93,51 @@ class _Capture:
     """Frames gathered for registration: per sensor, on the sensor's own clock, with the
     offset to the reference clock the poller estimated for each.
 
+    The capture covers ``seconds`` of the reference clock from its start, by when each frame
+    was captured (not when it arrived): on a loaded machine frames arrive late, and a capture
+    cut by arrival would miss the walk's end. It is complete once every online sensor has
+    delivered a frame captured after the window (a sensor that is offline is not waited for),
+    or :data:`CAPTURE_PATIENCE_S` after the window ended, should a sensor hang.
+
     The poller refines its offset estimates as it goes (more so on a loaded machine), so
     mapping every frame with the estimate of its moment would make a sensor's capture jump
     back and forth in time; the capture maps all of a sensor's frames with one offset, the
     median of its estimates, and keeps a frame delivered again (a reconnect) only once."""
 
-    def __init__(self, sensor_ids: list[str], seconds: float) -> None:
+    def __init__(self, sensor_ids: list[str], seconds: float, start_ns: int) -> None:
         self.frames: dict[str, list[SensorFrame]] = {s: [] for s in sensor_ids}
         self._offsets_ns: dict[str, list[int]] = {s: [] for s in sensor_ids}
+        #: The reference time of each sensor's latest frame, in the window or not (ns).
+        self._latest_ns: dict[str, int] = {}
         self.seconds = seconds
+        self.start_ns = start_ns
+        self.end_ns = start_ns + int(seconds * NS_PER_S)
         self.started = time.monotonic()
         self.result: dict[str, Any] | None = None
         self.extrinsics: Extrinsics | None = None
         self.failure: str | None = None
         self.running = False
+        #: Set once the window's frames are in (see :meth:`complete`).
+        self.done = False
+        #: Sensors that were online at the end but delivered nothing after the window.
+        self.cut_short: list[str] = []
 
-    @property
-    def done(self) -> bool:
-        return time.monotonic() - self.started >= self.seconds
+    def complete(self, online: set[str]) -> bool:
+        """Whether every sensor in ``online`` has delivered the window, or patience ran out
+        (then the sensors still behind are in :attr:`cut_short`)."""
+        behind = [s for s in online if self._latest_ns.get(s, -1) < self.end_ns]
+        if behind and time.monotonic() - self.started < self.seconds + CAPTURE_PATIENCE_S:
+            return False
+        self.cut_short = sorted(behind)
+        return True
 
     def add(self, sensor_id: str, frame: SensorFrame, t_ref: int) -> None:
         """One frame of ``sensor_id`` (its own clock) that the poller put at ``t_ref`` (ns)
-        on the reference clock; a frame number not above the last one kept is dropped."""
+        on the reference clock; one captured outside the window, or with a frame number not
+        above the last one kept, is dropped."""
+        self._latest_ns[sensor_id] = max(t_ref, self._latest_ns.get(sensor_id, t_ref))
+        if not self.start_ns <= t_ref <= self.end_ns:
+            return
         frames = self.frames.setdefault(sensor_id, [])
         if frames and frame.frame_number <= frames[-1].frame_number:
             return
@@ -169,6 +195,12 @@ class _Capture:
             if n > 10
         ]
         covered = [c for c in counted if c[2] >= PAIR_SAMPLES_NEEDED]
+        if self.cut_short:
+            hints.append(
+                "no frames after the capture's end from "
+                + ", ".join(self.cut_short)
+                + f" within {CAPTURE_PATIENCE_S:.0f} s: registered without their last part"
+            )
         return {
             "elapsed_s": round(min(time.monotonic() - self.started, self.seconds), 2),
             "seconds": self.seconds,
@@ -352,12 +384,16 @@ class FusionSource:
             await asyncio.sleep(0)
 
     async def register(self, seconds: float) -> None:
-        """Capture ``seconds`` of walking, then register (in a worker thread)."""
-        cap = _Capture([n.sensor_id or n.url for n in self._nodes()], seconds)
+        """Capture ``seconds`` of walking from now (every sensor's frames of that time, however
+        late they arrive), then register (in a worker thread)."""
+        cap = _Capture([n.sensor_id or n.url for n in self._nodes()], seconds, self.clock())
         self.capture = cap
         cap.running = True
         try:
             await asyncio.sleep(seconds)
+            while not cap.complete({n.sensor_id or n.url for n in self._nodes() if n.online}):
+                await asyncio.sleep(0.1)
+            cap.done = True
             rec = cap.recording()
             result = await asyncio.to_thread(
                 register, rec, RegistrationConfig(clock=ClockMode.shared)
@@ -367,6 +403,7 @@ class FusionSource:
         except ErgotrackError as exc:
             cap.failure = str(exc)
         finally:
+            cap.done = True
             cap.running = False
 
     def _nodes(self) -> list[Any]:

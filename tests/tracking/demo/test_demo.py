@@ -33,11 +33,16 @@ def test_demo_builds_the_workshop_with_filled_sheets(tmp_path: Path) -> None:
     # The registration, anchored in the car body's frame, against the simulator's truth.
     ext = load_extrinsics(folder / "extrinsics.json")
     assert len(ext.sensors) == 6 and ext.to_dict()["world_frame"].startswith("anchored")
-    # One fused recording per task, each some seconds of one tracked person.
+    # One fused recording per task, each some seconds of one tracked person. How many frames
+    # the live fusion service fuses a second depends on the machine (a loaded one skips
+    # instants); that the recording covers the task does not.
     for name in ("roof-antenna", "screwing", "battery-assembly"):
         rec = read_recording(folder / f"{name}.etrec")
         stream = rec.streams["fusion"]
-        assert stream.n_frames > 150, name
+        assert stream.n_frames >= 30, name
+        window_s = rec.meta["window_s"][1] - rec.meta["window_s"][0]
+        covered_s = (stream.timestamp_ns[-1] - stream.timestamp_ns[0]) / 1e9
+        assert covered_s > window_s / 2, (name, covered_s, window_s)
         neck_height = np.nanmedian(stream.positions[:, 2, 1])
         assert 1.2 < neck_height < 1.8, name
     # The web app's database holds the stations, the analysed sessions and draft sheets.
