@@ -93,7 +93,9 @@ class BackgroundServer:
         self.host = host
         self.port = port
 
-    def start(self, timeout_s: float = 10.0) -> BackgroundServer:
+    def start(self, timeout_s: float = 120.0) -> BackgroundServer:
+        """Serve in the thread; return once it listens (the app's startup done). ``timeout_s``
+        bounds a startup that hangs: a loaded machine may take many seconds to start one."""
         self._thread.start()
         deadline = time.monotonic() + timeout_s
         while not self._server.started:
@@ -109,7 +111,7 @@ class BackgroundServer:
 
     def stop(self) -> None:
         self._server.should_exit = True
-        self._thread.join(timeout=10)
+        self._thread.join(timeout=GRACEFUL_S + 60)
 
     def __enter__(self) -> BackgroundServer:
         return self.start()
