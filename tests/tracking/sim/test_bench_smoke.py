@@ -3,14 +3,14 @@ recordings' side only where ``../shared/data`` holds them)."""
 
 from __future__ import annotations
 
-import os
-
 from tests.benchcheck import check_document
+from tests.conftest import CI, SHARED_DATA
 from tracking.sim import realism
 
 
 def test_bench_simulator_smoke() -> None:
-    report = realism.run(seed=1, seconds=3)
+    # The shared folder the tests use (ERGOTRACK_TEST_SHARED for a checkout kept elsewhere).
+    report = realism.run(seed=1, seconds=3, shared=SHARED_DATA)
     # A ratio against a real figure of 0 is infinite (a short run may see what the real
     # recording never does); every other figure must be finite.
     doc = check_document(
@@ -19,7 +19,7 @@ def test_bench_simulator_smoke() -> None:
     labels = [s["label"] for s in doc["stats"]]
     assert "sim bench-standing" in labels and "sim bench-walking" in labels
     if report.missing:
-        assert os.environ.get("CI") != "true", f"shared data missing in CI: {report.missing}"
+        assert not CI, f"shared data missing in CI: {report.missing}"
         assert doc["rows"] == []
     else:
         assert doc["rows"] and all("ratio" in r for r in doc["rows"])
