@@ -12,6 +12,7 @@ import httpx
 import pytest
 from fastapi import FastAPI
 
+from tests.waiting import REQUEST_S
 from tests.web.conftest import PASSWORD, STATION, WORKER, add_user
 from tracking.services.server import BackgroundServer
 from web.app import create_app
@@ -26,7 +27,7 @@ TOTAL = 256 * MiB
 def served(tmp_path: Path) -> Iterator[tuple[FastAPI, httpx.Client]]:
     app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False, upload_max_mb=1))
     add_user(app, "eva")
-    with BackgroundServer(app) as server, httpx.Client(base_url=server.url, timeout=60) as c:
+    with BackgroundServer(app) as server, httpx.Client(base_url=server.url, timeout=REQUEST_S) as c:
         r = c.post("/api/auth/login", json={"username": "eva", "password": PASSWORD})
         c.headers["x-csrf-token"] = r.json()["csrf_token"]
         yield app, c
@@ -60,7 +61,7 @@ def test_a_streamed_upload_is_answered_413_before_it_is_all_sent(
     ).encode()
     host, port = c.base_url.host, c.base_url.port
     assert port is not None
-    with socket.create_connection((host, port), timeout=60) as sock:
+    with socket.create_connection((host, port), timeout=REQUEST_S) as sock:
         sock.sendall(
             b"POST /api/sessions HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n"
             b"Content-Type: multipart/form-data; boundary=b\r\n"
@@ -84,7 +85,7 @@ def test_a_declared_oversize_is_refused_before_reading() -> None:
     folder = Path(tempfile.mkdtemp())
     app = create_app(Settings(data_dir=folder, cookie_secure=False, upload_max_mb=1))
     with BackgroundServer(app) as server:
-        with socket.create_connection((server.host, server.port), timeout=30) as sock:
+        with socket.create_connection((server.host, server.port), timeout=REQUEST_S) as sock:
             sock.sendall(
                 b"POST /api/sessions HTTP/1.1\r\nHost: x\r\n"
                 b"Content-Type: multipart/form-data; boundary=b\r\n"

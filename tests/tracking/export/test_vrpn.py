@@ -145,7 +145,7 @@ def test_close_sends_every_queued_report_first() -> None:
         sock = socket.create_connection(("127.0.0.1", srv.port))
         client = Client(sock)
         client.handshake()
-        assert srv.wait_for_clients(1, timeout=60.0)
+        assert srv.wait_for_clients(1, timeout=PATIENCE_S)
         received: list[int] = []
         done = threading.Event()
 
