@@ -20,8 +20,9 @@ def test_offset_estimates_that_move_do_not_make_the_clock_jump() -> None:
     frame the capture would run backwards; mapped with one offset it keeps the sensor's own
     spacing, and a frame delivered twice (a reconnect) is kept once."""
     rng = np.random.default_rng(3)
-    cap = _Capture(["a"], seconds=10.0)
     true_offset = 1_000_000_000
+    # The window: from before the first frame (on the reference clock) past the last one.
+    cap = _Capture(["a"], seconds=12.0, start_ns=5_000_000_000 - true_offset - 500_000_000)
     numbers = [*range(0, 150), 149, 148, *range(150, 300)]
     for n in numbers:
         f = _frame("a", n)
@@ -35,3 +36,25 @@ def test_offset_estimates_that_move_do_not_make_the_clock_jump() -> None:
     # One offset, the median of the estimates: within the wander of the true one.
     shift = int(_frame("a", 0).timestamp_ns - stream.timestamp_ns[0])
     assert abs(shift - true_offset) < 40_000_000
+
+
+def test_the_window_is_by_capture_time_and_complete_when_every_online_sensor_delivered_it() -> None:
+    """Frames count by when they were captured (the reference time the poller gives them), not
+    by when they arrived: a late frame of the window is kept, one from before or after it is
+    not; the capture is complete once every online sensor delivered a frame after the window
+    (an offline sensor is not waited for)."""
+    start = 5_000_000_000
+    cap = _Capture(["a", "b"], seconds=1.0, start_ns=start)
+    period = KINECT2_PERIOD_NS
+    for n in range(-10, 40):  # a: from before the window to past its end
+        cap.add("a", _frame("a", n + 10), start + n * period)
+    assert not cap.complete({"a", "b"})  # b, online, has not delivered the window yet
+    assert cap.complete({"a"})  # b offline: nothing to wait for
+    for n in range(0, 20):  # b: only the window's first part so far
+        cap.add("b", _frame("b", n), start + n * period)
+    assert not cap.complete({"a", "b"})
+    cap.add("b", _frame("b", 40), start + 40 * period)
+    assert cap.complete({"a", "b"})
+    in_window = range(0, int(1e9 // period) + 1)
+    assert len(cap.frames["a"]) == len(in_window)
+    assert len(cap.frames["b"]) == 20
