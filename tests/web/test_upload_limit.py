@@ -14,7 +14,7 @@ import httpx
 import pytest
 from fastapi import FastAPI
 
-from tests.waiting import eventually
+from tests.waiting import REQUEST_S, eventually
 from tests.web.conftest import PASSWORD, STATION, WORKER, add_user, make_recording
 from tracking.recording import write_recording
 from tracking.services.server import BackgroundServer
@@ -30,7 +30,7 @@ TOTAL = 256 * MiB
 def served(tmp_path: Path) -> Iterator[tuple[FastAPI, httpx.Client]]:
     app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False, upload_max_mb=1))
     add_user(app, "eva")
-    with BackgroundServer(app) as server, httpx.Client(base_url=server.url, timeout=60) as c:
+    with BackgroundServer(app) as server, httpx.Client(base_url=server.url, timeout=REQUEST_S) as c:
         r = c.post("/api/auth/login", json={"username": "eva", "password": PASSWORD})
         c.headers["x-csrf-token"] = r.json()["csrf_token"]
         yield app, c
@@ -79,7 +79,7 @@ def start_upload(
     csrf = f"X-CSRF-Token: {c.headers['x-csrf-token']}\r\n" if csrf_header else ""
     host, port = c.base_url.host, c.base_url.port
     assert port is not None
-    sock = socket.create_connection((host, port), timeout=60)
+    sock = socket.create_connection((host, port), timeout=REQUEST_S)
     sock.sendall(
         f"POST {path} HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n".encode()
         + b"Content-Type: multipart/form-data; boundary=b\r\n"
@@ -208,7 +208,7 @@ def test_a_declared_oversize_is_refused_before_reading() -> None:
     folder = Path(tempfile.mkdtemp())
     app = create_app(Settings(data_dir=folder, cookie_secure=False, upload_max_mb=1))
     with BackgroundServer(app) as server:
-        with socket.create_connection((server.host, server.port), timeout=30) as sock:
+        with socket.create_connection((server.host, server.port), timeout=REQUEST_S) as sock:
             sock.sendall(
                 b"POST /api/sessions HTTP/1.1\r\nHost: x\r\n"
                 b"Content-Type: multipart/form-data; boundary=b\r\n"
