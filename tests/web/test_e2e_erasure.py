@@ -12,15 +12,16 @@ from typing import Any
 
 import pytest
 
-from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, sync_api
+from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, need_chromium, sync_api
 from tests.web.test_e2e_sheet import demo  # noqa: F401  (the fixture)
 from tracking.cli.demo_web import DEMO_USER
 from web.i18n.catalog import translations
 from web.settings import Settings
 
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists(), reason="needs Debian's chromium (scripts/system-deps.sh installs it)"
-)
+
+@pytest.fixture(autouse=True)
+def _browser() -> None:
+    need_chromium()  # skips on a developer's machine without it, fails under CI
 
 
 @pytest.mark.parametrize("language", ["en", "de"])
@@ -55,9 +56,11 @@ def test_erase_a_worker_after_reviewing_what_will_happen(
             page.click("#erase-worker")
             page.wait_for_url(f"{url}/workers/{wid}/erase")
             assert page.inner_text("h1") == _("Erase worker %(code)s") % {"code": "W-101"}
-            assert page.inner_text("#count-sessions") == "1"
+            # The demo files the same walk at two stations: two sessions, the roof antenna's
+            # sheet signed off, the screwing station's a draft.
+            assert page.inner_text("#count-sessions") == "2"
             assert page.inner_text("#count-finals") == "1"
-            assert page.inner_text("#count-drafts") == "0"
+            assert page.inner_text("#count-drafts") == "1"
             assert _("Signed-off sheets are documents of record.") in page.inner_text(
                 "#finals-kept"
             )
@@ -74,7 +77,13 @@ def test_erase_a_worker_after_reviewing_what_will_happen(
             page.wait_for_url(f"{url}/workers/{wid}")
             notice = page.inner_text("#erased")
             pseudonym = re.search(r"erased-[0-9a-f]{8}", page.inner_text("h1")).group(0)  # type: ignore[union-attr]
-            assert pseudonym in page.inner_text("#erasure-sentence")
+            said = page.inner_text("#erasure-sentence")
+            if language == "en":  # the stored summary names the pseudonym
+                assert pseudonym in said
+            else:  # another language names the record's kind and number
+                assert _("%(user)s erased %(what)s.") % {
+                    "user": DEMO_USER, "what": f"{_('worker')} {wid}"
+                } == said  # fmt: skip
             assert "W-101" not in page.inner_text("main") and notice
             assert not list(recordings.glob("*.etrec"))  # the recording's file is gone
 
@@ -90,7 +99,12 @@ def test_erase_a_worker_after_reviewing_what_will_happen(
 
             page.goto(f"{url}/audit")
             log = page.inner_text("main")
-            assert f"erased the personal data of worker {pseudonym}" in log
+            if language == "en":  # the stored summary names the pseudonym
+                assert f"erased the personal data of worker {pseudonym}" in log
+            else:  # another language names the record's kind and number
+                assert _("%(user)s erased %(what)s.") % {
+                    "user": DEMO_USER, "what": f"{_('worker')} {wid}"
+                } in log  # fmt: skip
             assert "W-101" not in log
         finally:
             browser.close()

@@ -115,5 +115,5 @@ def test_the_form_speaks_in_words_and_reads_a_decimal_comma(expert: TestClient) 
     worker = {"csrf_token": csrf(page), "code": "W-Ü-200", "stature_mm": "abc"}
     r = expert.post("/workers", data=worker)
     assert "String should match" not in r.text and "unable to parse" not in r.text
-    assert "may hold only letters A–Z, digits, - and _" in r.text
-    assert "&#34;abc&#34; is not a whole number" in r.text or '"abc" is not a whole' in r.text
+    assert "only letters A–Z, digits, - and _ (no umlauts or spaces)" in r.text
+    assert "&#34;abc&#34; is not a number; enter 1000 to 2300 mm" in r.text
