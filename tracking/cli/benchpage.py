@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -502,8 +503,10 @@ _RUN_KEYS: Final[tuple[str, ...]] = ("command", "commit", "date", "machine")
 
 def _run_lines(run: Mapping[str, Any]) -> list[str]:
     """The bullet lines that say where figures came from."""
+    # The folder is the runner's own path: the page shows the command any user can type.
+    command = re.sub(r"--json \S+", "--json DIR", str(run.get("command", "ergotrack bench all")))
     return [
-        f"* command: `{run.get('command', 'ergotrack bench all --json DIR')}`",
+        f"* command: `{command}`",
         f"* commit: {run.get('commit', 'unknown')}",
         f"* date: {run.get('date', 'unknown')}",
         f"* machine: {run.get('machine', 'unknown')}",

@@ -125,7 +125,7 @@ def test_a_folder_filled_by_several_runs_says_where_each_table_came_from(
     export = lines.index("## Export (`ergotrack bench export`)")
     registration = lines.index("## Registration (`ergotrack bench registration`)")
     assert lines[export + 2 : export + 4] == [
-        "* command: `ergotrack bench all --json out --only export`",
+        "* command: `ergotrack bench all --json DIR --only export`",
         "* commit: abc1234",
     ]
     assert "* commit: def5678" in lines[registration : registration + 8]
