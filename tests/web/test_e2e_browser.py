@@ -224,13 +224,21 @@ def test_live_view_draws_the_fused_person(
                 page.wait_for_selector("#live-scores tr[data-person]")
                 row = page.locator("#live-scores tr[data-person]").first.inner_text()
                 assert re.search(r"\d", row), row
-                drawn = page.evaluate(
-                    "(() => { const c = document.getElementById('top-view');"
-                    " const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;"
-                    " let n = 0; for (let i = 0; i < d.length; i += 4) if (d[i + 3] && d[i] < 80"
-                    " && d[i + 2] > 60) n++; return n; })()"
-                )
-                assert drawn > 20, drawn  # the first person's dark blue bones
+
+                def drawn() -> int:
+                    """Dark blue pixels on the top view: the first person's bones."""
+                    return int(
+                        page.evaluate(
+                            "(() => { const c = document.getElementById('top-view');"
+                            " const d = c.getContext('2d').getImageData(0, 0, c.width, c.height)"
+                            ".data; let n = 0; for (let i = 0; i < d.length; i += 4)"
+                            " if (d[i + 3] && d[i] < 80 && d[i + 2] > 60) n++; return n; })()"
+                        )
+                    )
+
+                # A frame without a person may arrive between two checks (the person can
+                # leave every view for a moment): wait for a frame that draws one.
+                wait_for(page, lambda: drawn() > 20, "the fused person drawn on the top view")
             finally:
                 browser.close()
     finally:
