@@ -136,15 +136,28 @@ def frame_durations(t_s: FloatArray) -> FloatArray:
     return np.asarray(dt)
 
 
-def onsets(mask: npt.ArrayLike) -> BoolArray:
+def onsets(mask: npt.ArrayLike, known: npt.ArrayLike | None = None) -> BoolArray:
     """``True`` at frames where ``mask`` becomes ``True`` (the frame itself, not the one before).
 
     The first frame is never an onset: a posture already held when the data starts was not
-    moved into during it.
+    moved into during it. With ``known`` (``False`` where the value behind ``mask`` is missing)
+    a frame is compared with the last known frame before it, and unknown frames are never
+    onsets: a posture held in range before and after a tracking gap was not moved into
+    during the gap.
     """
     m = np.asarray(mask, dtype=bool)
-    prev = np.concatenate([m[:1], m[:-1]])
-    return np.asarray(m & ~prev)
+    if known is None:
+        prev = np.concatenate([m[:1], m[:-1]])
+        return np.asarray(m & ~prev)
+    k = np.asarray(known, dtype=bool)
+    if k.shape != m.shape:
+        raise ValueError(f"onsets: known has shape {k.shape}, mask {m.shape}")
+    out = np.zeros(m.shape, dtype=bool)
+    idx = np.flatnonzero(k)
+    if idx.size:
+        seen = m[idx]
+        out[idx] = seen & ~np.concatenate([seen[:1], seen[:-1]])
+    return out
 
 
 def rolling_rate_per_min(

@@ -67,7 +67,12 @@ can remove); ``truth_fused_gaps`` is the truth skeleton with the fused skeleton'
 joint missing where the fused one is: instants no sensor sees, joints not tracked), the ceiling
 that coverage sets; ``fused_error_x0.5`` and ``fused_error_x0.25`` are the fused skeleton with its
 joint position error against the truth scaled by 0.5 and 0.25 (same frames, same states): how
-the sheet figures grow as the tracking error shrinks. The ``static`` part is the literature's
+the sheet figures grow as the tracking error shrinks; ``fused_bias_only`` and
+``fused_noise_only`` split that error per task window (:func:`split_error`): the truth plus
+only the task's constant offset of each fused joint (its median error over the task's
+observed frames: the slow, per-worker and per-view bias that no filtering in time removes), or
+plus only the rest (jitter, glitches, the pose-dependent error): which of the two the sheet's
+distance from the truth comes from. The ``static`` part is the literature's
 static test (:mod:`ergonomics.static_bench`).
 """
 
@@ -127,6 +132,8 @@ SOURCES: Final = (
     "truth_entered_wrist",
     "truth_fused_gaps",
     *(f"fused_error_x{k:g}" for k in ERROR_SCALES),
+    "fused_bias_only",
+    "fused_noise_only",
 )
 ORACLES: Final = SOURCES[2:]
 #: Suffix of the tallies whose truth sheet covers the whole task, observed or not.
@@ -431,11 +438,16 @@ def session_sheets(
     from tracking.sim import load
 
     scenario = dataclasses.replace(load(session, error_model=error_model), seconds=seconds)
-    sk = skeletons(scenario, seconds, seed)
+    return compare_sheets(skeletons(scenario, seconds, seed), task_windows(scenario, seconds))
+
+
+def compare_sheets(sk: Any, windows: Sequence[TaskWindowSpec]) -> dict[str, SheetTally]:
+    """The sheets of every task window of one session's skeletons (:func:`skeletons`) against
+    the truth's, one tally per source of :data:`ALL_KEYS`."""
     tallies = {key: SheetTally() for key in ALL_KEYS}
     ts = sk.timestamp_ns
     rel = ts / 1e9  # the script's times are on the reference clock, from 0
-    for win in task_windows(scenario, seconds):
+    for win in windows:
         person = win.person
         inside = (rel >= win.start_s) & (rel < win.end_s)
         if inside.sum() < 2:
@@ -456,6 +468,15 @@ def session_sheets(
             scaled = sk.truth[person] + k * (fused_pos - sk.truth[person])
             raw[f"fused_error_x{k:g}"] = (scaled, fused_states)
         seen = sk.observed[person]
+        # Only frames a:b are scored; outside them the split rows keep the fused skeleton.
+        for key, part in zip(
+            ("fused_bias_only", "fused_noise_only"),
+            split_error(sk.truth[person][a:b], fused_pos[a:b], seen[a:b]),
+            strict=True,
+        ):
+            pos = np.array(fused_pos)
+            pos[a:b] = part
+            raw[key] = (pos, fused_states)
         dt = frame_durations(rel[a:b])
         task_s, unobserved_s = float(dt.sum()), float(dt[~seen[a:b]].sum())
         entered = task_station(win.activity)
@@ -471,6 +492,30 @@ def session_sheets(
                     continue
                 tally.add(ref, sheet_of(_masked(ts, pos, states, mask, a, b), entered))
     return tallies
+
+
+def split_error(
+    truth: FloatArray, source: FloatArray, observed: np.ndarray
+) -> tuple[FloatArray, FloatArray]:
+    """``(bias_only, noise_only)``, each ``(T, 25, 3)``: the truth plus one part of the source's
+    joint position error ``source - truth`` over one task window.
+
+    The bias is, per joint and axis, the median error over the frames where ``observed`` and
+    the source has the joint (a constant for the task: the offset that lasts as long as the
+    worker's posture and view do); the noise is the error minus it. Both are missing wherever
+    the source is, so coverage stays the source's.
+    """
+    err = np.asarray(source, dtype=np.float64) - truth
+    keep = observed[:, None, None] & np.isfinite(err)
+    counted = np.where(keep, err, np.nan)
+    has = keep.any(axis=0)
+    bias = np.zeros(err.shape[1:])
+    if has.any():
+        bias[has] = np.nanmedian(counted[:, has], axis=0)
+    missing = ~np.isfinite(source)
+    bias_only = np.where(missing, np.nan, truth + bias)
+    noise_only = np.where(missing, np.nan, truth + (err - bias))
+    return np.asarray(bias_only), np.asarray(noise_only)
 
 
 def _masked(

@@ -19,7 +19,9 @@ acceptable, at ≥ 2/min conditionally acceptable; > 60° static not recommended
 < 2/min conditionally acceptable, at ≥ 2/min not recommended.
 
 A posture is static when held more than 4 s. The frequency is the number of movements into
-the range per minute in a centred 60 s window.
+the range per minute in a centred 60 s window; a movement is an entry into the range seen from
+a measured angle outside it, so a tracking gap (the angle missing for a few frames) inside a
+held posture is no movement.
 """
 
 from __future__ import annotations
@@ -42,9 +44,14 @@ C = float(Zone.CONDITIONAL)
 N = float(Zone.NOT_RECOMMENDED)
 
 
-def _motion(in_range: np.ndarray, t_s: FloatArray) -> tuple[FloatArray, np.ndarray]:
-    """Movements per minute into ``in_range`` and the frames that are part of a static hold."""
-    freq = rolling_rate_per_min(onsets(in_range), t_s)
+def _motion(
+    in_range: np.ndarray, t_s: FloatArray, known: np.ndarray
+) -> tuple[FloatArray, np.ndarray]:
+    """Movements per minute into ``in_range`` and the frames that are part of a static hold.
+
+    A movement is counted where the angle enters the range from a known angle outside it
+    (``known``: the angle is measured); a tracking gap is no movement."""
+    freq = rolling_rate_per_min(onsets(in_range, known), t_s)
     static = run_duration_s(in_range, t_s) > STATIC_S
     return freq, static
 
@@ -64,8 +71,8 @@ def assess(a: BodyAngles) -> list[ZoneSeries]:
     flex = a.trunk_flexion_deg
     mid = (flex > 20.0) & (flex <= 60.0)
     high = flex > 60.0
-    f_mid, s_mid = _motion(mid | high, t)
-    f_high, s_high = _motion(high, t)
+    f_mid, s_mid = _motion(mid | high, t, np.isfinite(flex))
+    f_high, s_high = _motion(high, t, np.isfinite(flex))
     low_mid, low_high = f_mid < LOW_FREQUENCY_PER_MIN, f_high < LOW_FREQUENCY_PER_MIN
     z_trunk = np.select(
         [high & s_high, high & low_high, high, mid & s_mid, mid & low_mid, mid],
@@ -77,17 +84,17 @@ def assess(a: BodyAngles) -> list[ZoneSeries]:
 
     asym = np.fmax(np.abs(a.trunk_twist_deg), np.abs(a.trunk_lateral_bend_deg))
     clearly = asym >= 10.0
-    f_asym, _ = _motion(clearly, t)
+    f_asym, _ = _motion(clearly, t, np.isfinite(asym))
     z_asym = np.where(clearly, np.where(f_asym < LOW_FREQUENCY_PER_MIN, C, N), A)
 
     elev = np.fmax(a.upper_arm_elevation_deg[:, 0], a.upper_arm_elevation_deg[:, 1])
     arm_mid = (elev > 20.0) & (elev <= 60.0)
-    f_arm, _ = _motion(arm_mid | (elev > 60.0), t)
+    f_arm, _ = _motion(arm_mid | (elev > 60.0), t, np.isfinite(elev))
     z_arm = np.where(elev > 60.0, N, np.where(arm_mid & (f_arm >= LOW_FREQUENCY_PER_MIN), C, A))
 
     neck = a.neck_flexion_deg
     bent = neck > 40.0
-    f_neck, s_neck = _motion(bent, t)
+    f_neck, s_neck = _motion(bent, t, np.isfinite(neck))
     z_neck = np.where(bent, np.where(s_neck | (f_neck >= LOW_FREQUENCY_PER_MIN), N, C), A)
     inf = np.full(t.shape, np.inf)
     return [

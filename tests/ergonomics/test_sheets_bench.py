@@ -162,3 +162,26 @@ def test_cli_refuses_an_unknown_error_model(bad: str) -> None:
     result = runner.invoke(app, ["sheets", "--dev-seeds", "3", "--error-model", bad])
     assert result.exit_code == 2
     assert bad in result.output
+
+
+def test_split_error_parts_add_up_to_the_source_and_keep_its_gaps() -> None:
+    rng = np.random.default_rng(0)
+    truth = rng.normal(0.0, 0.3, (40, 25, 3))
+    offset = rng.normal(0.0, 0.02, (25, 3))
+    jitter = rng.normal(0.0, 0.005, (40, 25, 3))
+    source = truth + offset + jitter
+    source[5:9, 3] = np.nan  # a joint the source misses
+    observed = np.ones(40, dtype=bool)
+    observed[30:] = False  # frames no sensor saw: not counted in the bias
+    source[30:] += 1.0
+    bias_only, noise_only = sb.split_error(truth, source, observed)
+    # The bias is the constant offset of the observed frames (the median of the error).
+    assert np.allclose(bias_only[0] - truth[0], offset, atol=0.005)
+    assert np.nanmax(np.abs((bias_only - truth)[0] - (bias_only - truth)[20])) < 1e-12
+    # Truth + bias + noise is the source again, and the noise carries no offset.
+    both = bias_only + noise_only - truth
+    assert np.allclose(both[np.isfinite(source)], source[np.isfinite(source)])
+    assert abs(float(np.nanmedian((noise_only - truth)[:30]))) < 0.002
+    # Missing where the source is missing, nowhere else.
+    assert np.isnan(bias_only[5:9, 3]).all() and np.isnan(noise_only[5:9, 3]).all()
+    assert np.isfinite(bias_only[:5]).all()

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
+from ergonomics._arrays import onsets
 from ergonomics.angles import compute_angles, posture_flags
 from ergonomics.methods import en1005_4, iso11226
 from ergonomics.methods.zones import Zone
 from ergonomics.synthetic import synthetic_series
+from tracking.body import Joint, TrackingState
 
 
 def _iso(**angles: float) -> dict[str, float]:
@@ -72,3 +76,34 @@ def test_en_asymmetry() -> None:
     z = _en(60, trunk_twist=15.0)["trunk asymmetry"]
     assert z.zone[0] == Zone.CONDITIONAL  # type: ignore[attr-defined]
     assert _en(60, trunk_twist=9.0)["trunk asymmetry"].zone[0] == Zone.ACCEPTABLE  # type: ignore[attr-defined]
+
+
+def test_en_a_tracking_gap_is_no_movement() -> None:
+    # The arm held at 40° for 20 s, with tracking gaps of 0.2 s every 2 s: no movement into
+    # the 20-60° band happens after the first frame, so the band stays acceptable (< 2/min);
+    # counting each return from a gap as a movement would read 30/min.
+    frames = 600
+    held = synthetic_series(frames, upper_arm_flexion=40.0)
+    pos = np.array(held.positions)
+    states = np.array(held.states)
+    gaps = (np.arange(frames) % 60) >= 54
+    gaps[:54] = False
+    for j in (Joint.ElbowLeft, Joint.ElbowRight):
+        pos[gaps, j] = np.nan
+        states[gaps, j] = TrackingState.NotTracked
+    a = compute_angles(dataclasses.replace(held, positions=pos, states=states))
+    arm = {z.body_part: z for z in en1005_4.assess(a)}["upper arm elevation"]
+    assert np.isnan(arm.zone[gaps]).all()
+    assert np.nanmax(arm.frequency_per_min) < 2.0
+    assert np.nanmax(arm.zone) == Zone.ACCEPTABLE
+
+
+def test_onsets_skip_unknown_frames() -> None:
+    mask = np.array([0, 1, 1, 0, 1, 0, 0, 1], dtype=bool)
+    known = np.array([1, 1, 0, 0, 1, 1, 0, 1], dtype=bool)
+    # Plain: every False -> True step. With known frames: frame 4 follows the known frame 1
+    # (in range), so it is no onset; frame 7 follows the known frame 5 (out of range).
+    assert np.flatnonzero(onsets(mask)).tolist() == [1, 4, 7]
+    assert np.flatnonzero(onsets(mask, known)).tolist() == [1, 7]
+    with pytest.raises(ValueError, match="known has shape"):
+        onsets(mask, known[:3])
