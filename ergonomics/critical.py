@@ -88,14 +88,32 @@ def sustained(
     return out
 
 
+def _bridged(mask: npt.NDArray[np.bool_], known: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    """``mask`` with every run of unknown frames set where the known frames on both sides of
+    it are in the mask (a gap inside a run does not end the run)."""
+    out = mask & known
+    gap_starts, gap_stops = runs(~known)
+    for a, b in zip(gap_starts, gap_stops, strict=True):
+        if a > 0 and b < mask.size and out[a - 1] and out[b]:
+            out[a:b] = True
+    return out
+
+
 def frequent(
     method: str, item: str, rate_per_min: FloatArray, t_s: FloatArray, limit_per_min: float
 ) -> list[CriticalInterval]:
-    """Runs where ``rate_per_min`` ≥ ``limit_per_min``; key frame: the highest rate."""
-    starts, stops, ends = _run_bounds(np.nan_to_num(rate_per_min) >= limit_per_min, t_s)
+    """Runs where ``rate_per_min`` ≥ ``limit_per_min``; key frame: the highest rate.
+
+    The rate counts movements over a minute, so frames where it is missing (the angle was not
+    measured) inside such a run do not end it: the run goes on across the gap when the rate
+    on both sides of it is at the limit or above.
+    """
+    rate = np.asarray(rate_per_min, dtype=np.float64)
+    known = np.isfinite(rate)
+    starts, stops, ends = _run_bounds(_bridged(np.nan_to_num(rate) >= limit_per_min, known), t_s)
     out = []
     for a, b, end in zip(starts, stops, ends, strict=True):
-        k = int(a + np.argmax(rate_per_min[a:b]))
+        k = int(a + np.nanargmax(rate[a:b]))
         out.append(
             CriticalInterval(
                 method,

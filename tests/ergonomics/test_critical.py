@@ -41,6 +41,20 @@ def test_frequent_movement_intervals() -> None:
     assert hits and hits[0].kind == "frequent" and hits[0].limit_unit == "per min"
 
 
+def test_a_frequent_interval_goes_on_across_a_tracking_gap() -> None:
+    t = np.arange(300) / 30.0
+    rate = np.full(300, 4.0)
+    rate[100:106] = np.nan  # the angle not measured for 0.2 s
+    (one,) = critical.frequent("en1005_4", "upper arm", rate, t, 2.0)
+    assert one.start_s == 0.0 and one.end_s == pytest.approx(10.0)
+    # A gap at the edge of a run, or between a run and frames below the limit, ends it.
+    rate[106:] = 1.0
+    (cut,) = critical.frequent("en1005_4", "upper arm", rate, t, 2.0)
+    assert cut.end_s == pytest.approx(100 / 30.0)
+    rate[:] = np.nan
+    assert critical.frequent("en1005_4", "upper arm", rate, t, 2.0) == []
+
+
 def test_run_duration() -> None:
     mask = np.array([0, 1, 1, 1, 0, 1], dtype=bool)
     t = np.arange(6) * 0.5
