@@ -81,7 +81,8 @@ class ServicesResult:
     skipped_instants: int
     #: The pacing alone, without any queueing: the rig's capture instants replayed through
     #: :class:`~tracking.services.pacing.FusionPacer` with a fixed 1.5 ms transport, the wait
-    #: from an instant to its being due (ms), and the share fused at the deadline.
+    #: from an instant to its being due (ms), and the share fused at the deadline (a dropped
+    #: frame is not waited for: its sensor's next frame is overdue well before the deadline).
     paced_due_ms_p50: float
     paced_due_ms_p99: float
     paced_at_deadline_share: float
@@ -103,6 +104,9 @@ class ServicesResult:
     loop_lag_ms_p99_sensor: float | None = None
     gc_max_ms_fusion: float | None = None
     gc_full_fusion: int | None = None
+    #: The share of the first window's frames fused without waiting for a sensor's dropped
+    #: frame (overdue by that sensor's own transport, :meth:`FusionPacer.grace_ns`).
+    when_missing_share: float | None = None
 
 
 def _free_port() -> int:
@@ -183,7 +187,9 @@ def _read_latencies(
     return out
 
 
-def paced_wait(recording: Recording, transport_ns: int = 1_500_000) -> tuple[float, float, float]:
+def paced_wait(
+    recording: Recording, transport_ns: int = 1_500_000, *, arrivals: bool = True
+) -> tuple[float, float, float]:
     """Replay the simulated rig's capture instants (each camera's, on the reference clock)
     through the fusion service's pacer, every frame arriving ``transport_ns`` after its
     capture and every deadline met on time: the wait from each fused instant to its being
@@ -211,11 +217,12 @@ def paced_wait(recording: Recording, transport_ns: int = 1_500_000) -> tuple[flo
     for arrival, sid, capture in events:
         while wake is not None and wake <= arrival:
             wake = fuse_due(wake)
-        pacer.observe(sid, capture)
+        pacer.observe(sid, capture, arrival if arrivals else None)
         wake = fuse_due(arrival)
     w = np.array(waits[30:], dtype=np.float64) / 1e6  # past the start
     p50, p99 = np.percentile(w, [50, 99])
-    return float(p50), float(p99), pacer.at_deadline / max(1, pacer.when_ready + pacer.at_deadline)
+    fused = pacer.when_ready + pacer.when_missing + pacer.at_deadline
+    return float(p50), float(p99), pacer.at_deadline / max(1, fused)
 
 
 def _all_online(client: httpx.Client, fusion_url: str) -> bool:
@@ -378,8 +385,11 @@ def run(
 
     (rej0, off0), (rej2, off2) = trouble(st0), trouble(st2)
     timing0, timing = st0["timing"], st1["timing"]
-    fused_n0 = timing0["when_ready"] + timing0["at_deadline"]
-    fused_n = timing["when_ready"] + timing["at_deadline"]
+
+    def fused_count(t: dict[str, Any]) -> int:
+        return int(t["when_ready"] + t.get("when_missing", 0) + t["at_deadline"])
+
+    fused_n0, fused_n = fused_count(timing0), fused_count(timing)
     fused_in = sum(got1.get(s, 0) - got0.get(s, 0) for s in ids)
     sensor_cpu = [(cpu1[s] - cpu0[s]) / wall for s in ids]
     result = ServicesResult(
@@ -411,6 +421,9 @@ def run(
         paced_due_ms_p99=paced[1],
         paced_at_deadline_share=paced[2],
     )
+    result.when_missing_share = (
+        timing.get("when_missing", 0) - timing0.get("when_missing", 0)
+    ) / max(1, fused_n - fused_n0)
     # The per-hop and event-loop figures, by name (see their fields).
     for key, value in {**_hops(served_hops, timing.get("received_ms")), **_loops(loops)}.items():
         setattr(result, key, value)

@@ -341,7 +341,8 @@ class FusionSource:
 
     def _on_frame(self, sensor_id: str, frame: FrameArrays, t_ref: int) -> None:
         self.frames_in += 1
-        self._received_lag.append(time.time_ns() - t_ref)
+        arrived = time.time_ns()
+        self._received_lag.append(arrived - t_ref)
         if self.capture is not None and not self.capture.done:
             sf = frame.to_sensor_frame()
             own = SensorFrame(
@@ -367,7 +368,7 @@ class FusionSource:
             else:
                 engine.push_arrays(*pushed)
             if sensor_id in engine.sensor_ids:
-                pacer.observe(sensor_id, t_ref - engine.config.align.latency_ns)
+                pacer.observe(sensor_id, t_ref - engine.config.align.latency_ns, arrived)
             self._arrived.set()
 
     async def run(self, push: Callable[[SensorFrame], object]) -> None:
@@ -503,14 +504,17 @@ class FusionSource:
         percentile): ``due``, from the instant a frame represents to its fusing starting (the
         wait for the sensors' frames after it, their transport, and any queueing in this
         process); ``service``, fusing and publishing it (this process's own cost per frame).
-        ``when_ready`` / ``at_deadline``: frames fused once every live sensor had a frame
-        after the instant, or when the delay ran out without one; ``skipped``: instants never
+        ``when_ready`` / ``when_missing`` / ``at_deadline``: frames fused once every live
+        sensor had a frame after the instant, once every one had it or was overdue with it
+        (a dropped frame, :meth:`~tracking.services.pacing.FusionPacer.grace_ns`), or when
+        the delay ran out; ``skipped``: instants never
         fused because the service had fallen more than three periods behind; ``received``,
         from a sensor frame's capture (on the reference clock) to its arrival here (the last
         600 frames)."""
         pacer = self.pacer
         out: dict[str, Any] = {
             "when_ready": 0 if pacer is None else pacer.when_ready,
+            "when_missing": 0 if pacer is None else pacer.when_missing,
             "at_deadline": 0 if pacer is None else pacer.at_deadline,
             "skipped": 0 if pacer is None else pacer.skipped,
         }

@@ -62,6 +62,50 @@ def test_a_late_camera_is_waited_for_until_the_delay_has_passed() -> None:
     assert pacer.at_deadline == 1
 
 
+def warm(pacer: FusionPacer, lags_ms: dict[str, float], frames: int = 30) -> int:
+    """``frames`` in-phase frames of each camera, each arriving ``lags_ms`` after capture;
+    the newest instant is fused. Returns the newest capture instant."""
+    for k in range(frames):
+        for sid, lag in lags_ms.items():
+            pacer.observe(sid, T0 + k * P, T0 + k * P + int(lag * MS))
+    newest = T0 + (frames - 1) * P
+    t, _ = pacer.due(newest + int(max(lags_ms.values()) * MS))
+    assert t is not None
+    pacer.fused(t)
+    return newest
+
+
+def test_a_dropped_frame_is_not_waited_for_beyond_its_cameras_own_lag() -> None:
+    pacer = FusionPacer(P, P)
+    newest = warm(pacer, {"a": 1.0, "b": 1.0})
+    assert pacer.grace_ns("b") == 4 * MS  # 1 ms lag + 2 ms margin, at least 4 ms (jitter)
+    pacer.observe("a", newest + P, newest + P + MS)  # b's frame is dropped
+    nothing, wake = pacer.due(newest + P + MS)
+    # Woken when b's frame is overdue by its grace, not at the deadline (a period later).
+    assert nothing is None and wake == newest + P + 4 * MS
+    t, _ = pacer.due(wake)
+    assert t == newest + P - 2 * MS
+    assert (pacer.when_ready, pacer.when_missing, pacer.at_deadline) == (1, 1, 0)
+
+
+def test_a_camera_that_is_always_slow_is_waited_for_as_long_as_it_takes() -> None:
+    pacer = FusionPacer(P, P)
+    newest = warm(pacer, {"a": 1.0, "slow": 12.0})
+    assert pacer.grace_ns("slow") == 14 * MS
+    pacer.observe("a", newest + P, newest + P + MS)
+    assert pacer.due(newest + P + 13 * MS)[0] is None  # its frame is usually this late
+    pacer.observe("slow", newest + P, newest + P + 13 * MS)
+    t, _ = pacer.due(newest + P + 13 * MS)
+    assert t == newest + P - 2 * MS and pacer.when_missing == 0
+
+
+def test_a_camera_without_known_lags_is_waited_for_until_the_deadline() -> None:
+    pacer = FusionPacer(P, P)
+    assert pacer.grace_ns("new") == P
+    pacer.observe("new", T0, T0 + MS)
+    assert pacer.grace_ns("new") == P  # one lag says nothing yet
+
+
 def test_a_dead_camera_is_not_waited_for() -> None:
     pacer = FusionPacer(P, P)
     feed(pacer, {"a": T0, "dead": T0 - 3 * P})
