@@ -204,8 +204,8 @@ def services(
     ] = 20.0,
     fusion_step: Annotated[
         str,
-        typer.Option(help="Where the fusion service fuses: 'thread' (default) or 'loop'."),
-    ] = "thread",
+        typer.Option(help="Where the fusion service fuses: 'loop' (default) or 'thread'."),
+    ] = "loop",
 ) -> None:
     """Sensor and fusion services as processes: latency, lost frames, CPU, recovery."""
     from rich.table import Table

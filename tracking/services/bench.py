@@ -107,6 +107,24 @@ class ServicesResult:
     #: The share of the first window's frames fused without waiting for a sensor's dropped
     #: frame (overdue by that sensor's own transport, :meth:`FusionPacer.grace_ns`).
     when_missing_share: float | None = None
+    #: Each frame this client read, both windows, its latency split (:func:`latency_split`):
+    #: ``wait`` (pacing and transport), ``queue`` (the fusion service's loop busy), ``step``
+    #: (fusing, publishing) and ``read`` (to this client), ms: median, 99th percentile and
+    #: the mean over the slowest 5 % of frames (``tail``, beside their mean latency).
+    split_frames: int | None = None
+    split_wait_ms_p50: float | None = None
+    split_wait_ms_p99: float | None = None
+    split_wait_ms_tail: float | None = None
+    split_queue_ms_p50: float | None = None
+    split_queue_ms_p99: float | None = None
+    split_queue_ms_tail: float | None = None
+    split_step_ms_p50: float | None = None
+    split_step_ms_p99: float | None = None
+    split_step_ms_tail: float | None = None
+    split_read_ms_p50: float | None = None
+    split_read_ms_p99: float | None = None
+    split_read_ms_tail: float | None = None
+    split_latency_ms_tail: float | None = None
 
 
 def _free_port() -> int:
@@ -170,9 +188,14 @@ def _offset_ns(client: httpx.Client, url: str) -> int:
 
 
 def _read_latencies(
-    client: httpx.Client, url: str, seconds: float, offset_ns: int = 0
+    client: httpx.Client,
+    url: str,
+    seconds: float,
+    offset_ns: int = 0,
+    reads: dict[int, int] | None = None,
 ) -> list[float]:
-    """Long-poll ``url`` for ``seconds``; latency of every new frame (ms)."""
+    """Long-poll ``url`` for ``seconds``; latency of every new frame (ms). ``reads``, if
+    given, gets each frame's timestamp mapped to when it was read (ns, this machine)."""
     out: list[float] = []
     n = -1
     end = time.monotonic() + seconds
@@ -184,6 +207,36 @@ def _read_latencies(
         f = frame_from_json(r.json())
         n = f.frame_number
         out.append((now - (f.timestamp_ns - offset_ns)) / 1e6)
+        if reads is not None:
+            reads[f.timestamp_ns] = now
+    return out
+
+
+#: The parts of a fused frame's latency, in order (see :func:`latency_split`).
+SPLIT_PARTS = ("wait", "queue", "step", "read")
+
+
+def latency_split(trace: list[list[int]], reads: dict[int, int]) -> dict[str, float]:
+    """Where the latency of the frames this client read went, from the fusion service's
+    trace (``/fusion/trace`` rows: instant, due, start, published) and the client's own read
+    stamps (same machine, same clock), ms: ``wait``, instant to due (the cameras' frames
+    after it arriving, or the deadline: pacing and transport); ``queue``, due to fusing
+    started (the service's event loop busy with something else); ``step``, fusing and
+    publishing; ``read``, published to read here (the reader's request woken, the frame
+    encoded, sent and received). For each part its median, 99th percentile and its mean
+    over the slowest 5 % of frames (``tail``: where the 99th percentile's time goes)."""
+    rows = [(r, reads[r[0]]) for r in trace if r[0] in reads]
+    out: dict[str, float] = {"split_frames": len(rows)}
+    if len(rows) < 20:
+        return out
+    a = np.array([[d - t, s - d, p - s, rd - p, rd - t] for (t, d, s, p), rd in rows]) / 1e6
+    tail = a[a[:, -1] >= np.percentile(a[:, -1], 95)]
+    for k, part in enumerate(SPLIT_PARTS):
+        p50, p99 = np.percentile(a[:, k], [50, 99])
+        out[f"split_{part}_ms_p50"] = round(float(p50), 3)
+        out[f"split_{part}_ms_p99"] = round(float(p99), 3)
+        out[f"split_{part}_ms_tail"] = round(float(tail[:, k].mean()), 3)
+    out["split_latency_ms_tail"] = round(float(tail[:, -1].mean()), 3)
     return out
 
 
@@ -253,7 +306,7 @@ def _delivery(
 
 
 def run(
-    sensors: int = 6, seconds: float = 20.0, seed: int = 1, fusion_step: str = "thread"
+    sensors: int = 6, seconds: float = 20.0, seed: int = 1, fusion_step: str = "loop"
 ) -> ServicesResult:
     """Start the processes, measure, stop them; ``fusion_step``: where the fusion service
     runs its fusion step (:attr:`~tracking.services.fusion_service.FusionSettings.fusion_step`)."""
@@ -329,7 +382,9 @@ def run(
                 got0, pushed0 = _delivery(client, urls, st0)
                 cpu0 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
                 t0 = time.monotonic()
-                lat = _read_latencies(client, furl, seconds / 2)
+                reads: dict[int, int] = {}
+                lat = _read_latencies(client, furl, seconds / 2, reads=reads)
+                trace = client.get(furl + "fusion/trace").json()["frames"]
                 st1 = client.get(furl + "fusion/status").json()
                 sensor_status = [client.get(u + "status").json() for u in urls.values()]
                 served_hops = [s.get("served_ms") for s in sensor_status]
@@ -364,7 +419,8 @@ def run(
                             recovery = time.monotonic() - restarted
                             break
                     time.sleep(0.02)
-                lat += _read_latencies(client, furl, seconds / 2)
+                lat += _read_latencies(client, furl, seconds / 2, reads=reads)
+                trace += client.get(furl + "fusion/trace").json()["frames"]
                 st2 = client.get(furl + "fusion/status").json()
         finally:
             for p in procs.values():
@@ -424,8 +480,10 @@ def run(
     result.when_missing_share = (
         timing.get("when_missing", 0) - timing0.get("when_missing", 0)
     ) / max(1, fused_n - fused_n0)
-    # The per-hop and event-loop figures, by name (see their fields).
-    for key, value in {**_hops(served_hops, timing.get("received_ms")), **_loops(loops)}.items():
+    # The per-hop and event-loop figures, and the split of each read frame's latency.
+    unique = list({int(r[0]): r for r in trace}.values())
+    hops = {**_hops(served_hops, timing.get("received_ms")), **_loops(loops)}
+    for key, value in {**hops, **latency_split(unique, reads)}.items():
         setattr(result, key, value)
     return result
 

@@ -168,10 +168,10 @@ def fusion(
     fusion_step: Annotated[
         str,
         typer.Option(
-            help="Where the fusion step runs: 'thread' (its own; the event loop keeps "
-            "receiving) or 'loop' (on the event loop; for a machine far busier than its cores)."
+            help="Where the fusion step runs: 'loop' (on the event loop, the default) or "
+            "'thread' (its own; the loop keeps receiving, but the two share the GIL)."
         ),
-    ] = "thread",
+    ] = "loop",
 ) -> None:
     """Run the fusion service: poll the sensors, register, fuse, serve like a sensor."""
     from tracking.export.options import ExportOptions

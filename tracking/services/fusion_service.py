@@ -8,6 +8,8 @@ the same way, and adds:
 =======================================  ================================================
 ``GET /fusion/status``                   every node (online, offset, rejected answers),
                                          fusion issues, registration state
+``GET /fusion/trace``                    when each of the last fused frames was due,
+                                         fused and published (where latency goes)
 ``POST /registration/start?seconds=S``   capture S seconds of one person walking
 ``GET /registration``                    live progress: samples per sensor and pair, hints,
                                          then the result with its quality
@@ -69,6 +71,8 @@ FUSION_INFO = SensorInfo(
 PAIR_SAMPLES_NEEDED = 90
 #: The interpreter's switch interval while the service fuses in its own thread (s).
 FUSE_SWITCH_S = 0.001
+#: Fused frames kept in :meth:`FusionSource.trace` (20 s at 30 Hz).
+TRACE_FRAMES = 600
 #: Where the fusion step may run (:attr:`FusionSettings.fusion_step`).
 FUSION_STEPS = ("thread", "loop")
 #: How long after its window a registration capture waits for sensors still delivering it
@@ -93,11 +97,13 @@ class FusionSettings:
     monitor_baseline_mm: float | None = None
     #: The bearer token sent to the sensor services (closed sensors need it).
     sensor_token: str | None = None
-    #: Where the fusion step runs: ``"thread"``, a thread of its own (the event loop keeps
-    #: receiving meanwhile), or ``"loop"``, on the event loop (no thread handing the GIL
-    #: back and forth: on a machine with far more runnable processes than cores each
-    #: hand-over waits for the scheduler).
-    fusion_step: str = "thread"
+    #: Where the fusion step runs: ``"loop"``, on the event loop (the default: the frame
+    #: that makes an instant due is the last one that instant needs, so nothing the step
+    #: holds up is on that frame's path), or ``"thread"``, a thread of its own (the loop
+    #: keeps receiving meanwhile, but the two share the GIL: every frame arriving during a
+    #: step takes it from the step for a switch interval, and the step's wall time, which
+    #: is on the fused frame's path, grows by as much).
+    fusion_step: str = "loop"
 
     def __post_init__(self) -> None:
         if self.fusion_step not in FUSION_STEPS:
@@ -277,6 +283,9 @@ class FusionSource:
         self._timing: deque[tuple[int, int]] = deque(maxlen=300)
         #: Capture (on the reference clock) to arrival here, ns, of the last sensor frames.
         self._received_lag: deque[int] = deque(maxlen=600)
+        #: Per fused frame (:meth:`trace`): instant, what made it due, fusing, published (ns).
+        self._trace: deque[tuple[int, int, int, int]] = deque(maxlen=TRACE_FRAMES)
+        self._last_arrival_ns = 0
         #: While the engine fuses in its thread (``_fusing``), frames arriving wait here: the
         #: engine is only ever touched by one thread at a time.
         self._fusing = False
@@ -341,7 +350,7 @@ class FusionSource:
 
     def _on_frame(self, sensor_id: str, frame: FrameArrays, t_ref: int) -> None:
         self.frames_in += 1
-        arrived = time.time_ns()
+        arrived = self._last_arrival_ns = time.time_ns()
         self._received_lag.append(arrived - t_ref)
         if self.capture is not None and not self.capture.done:
             sf = frame.to_sensor_frame()
@@ -425,17 +434,22 @@ class FusionSource:
         # Each instant is fused the moment it is due (:mod:`~tracking.services.pacing`): when
         # the last live sensor's frame after it arrives, or when the delay has passed. A fixed
         # timer would add up to a period of latency on top of the delay.
+        timer_ns = 0  # the wake-up the loop last slept until (a deadline), ns
         while True:
             self._arrived.clear()
             engine, pacer = self.engine, self.pacer
             t, wake = (None, None) if pacer is None else pacer.due(time.time_ns())
             if t is None or engine is None or pacer is None:
                 timeout = None if wake is None else max(0.0, (wake - time.time_ns()) / NS_PER_S)
-                with contextlib.suppress(TimeoutError):
+                try:
                     async with asyncio.timeout(timeout):
                         await self._arrived.wait()
+                except TimeoutError:
+                    timer_ns = wake or 0
                 continue
             start = time.time_ns()
+            # What made the instant due: the last frame's arrival, or the timer it slept on.
+            trigger = max(self._last_arrival_ns, timer_ns)
             pacer.fused(t)
             self._fusing = True
             step = asyncio.get_running_loop().run_in_executor(fuser, self._fuse_step, engine, t)
@@ -455,7 +469,9 @@ class FusionSource:
                 if q.full():
                     q.get_nowait()
                 q.put_nowait(frame)
-            self._timing.append((start - t, time.time_ns() - start))
+            published = time.time_ns()
+            self._timing.append((start - t, published - start))
+            self._trace.append((t, trigger, start, published))
             # Let the frames, the readers and the status in before the next instant: behind
             # (a busy machine), instants are due back to back and would starve them.
             await asyncio.sleep(0)
@@ -498,6 +514,15 @@ class FusionSource:
             "issues": [] if engine is None else engine.issues.to_list(),
             "timing": self.timing(),
         }
+
+    def trace(self) -> dict[str, Any]:
+        """The last :data:`TRACE_FRAMES` fused frames, one row each (ns, this service's
+        clock): the instant ``t``; ``due``, what made it due (the arrival of the last frame
+        taken before fusing, or the deadline timer the service slept on, the later of the
+        two); ``start``, fusing began (``start - due``: this event loop busy elsewhere);
+        ``published``, the frame was readable. A reader's own stamp of when it read frame
+        ``t`` completes the path (``ergotrack bench services`` does: ``split_*``)."""
+        return {"fields": ["t", "due", "start", "published"], "frames": list(self._trace)}
 
     def timing(self) -> dict[str, Any]:
         """Where the latency of the last 300 fused frames went (ms, median and 99th
@@ -557,6 +582,10 @@ def create_fusion_app(
     @app.get("/fusion/status", dependencies=read)
     async def status() -> dict[str, Any]:
         return source.status()
+
+    @app.get("/fusion/trace", dependencies=read)
+    async def trace() -> dict[str, Any]:
+        return source.trace()
 
     @app.post("/registration/start", dependencies=control)
     async def start_registration(

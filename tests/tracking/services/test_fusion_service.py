@@ -88,6 +88,15 @@ def test_fusion_service_serves_fused_skeletons_like_a_sensor(
         assert started_ns - 1e9 < frame.timestamp_ns < time.time_ns() + 1e9
         neck_y = frame.bodies[0].positions[2, 1]
         assert 1.2 < neck_y < 1.8
+        # The trace: each fused frame due (a frame's arrival or the deadline), fused and
+        # published in that order, after its instant; the frame read above among them.
+        # (Due may precede the instant only when every sensor stalled: not asserted.)
+        trace = c.get("fusion/trace").json()
+        assert trace["fields"] == ["t", "due", "start", "published"]
+        rows = trace["frames"]
+        assert len(rows) > 30
+        assert all(due <= start <= published and t < published for t, due, start, published in rows)
+        assert frame.timestamp_ns in {row[0] for row in rows}
 
 
 def test_registration_over_http(rig: tuple[Recording, list[str]], tmp_path: Path) -> None:

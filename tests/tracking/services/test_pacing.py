@@ -147,3 +147,25 @@ def test_replayed_rig_waits_at_most_the_delay() -> None:
     assert p99 <= P / MS + 0.01
     assert 0 < p50 < P / MS - 3
     assert 0 <= at_deadline < 0.2
+
+
+def test_latency_split_names_where_the_slowest_frames_spent_their_time() -> None:
+    """The bench's split of each read frame's latency, from the fusion service's trace and
+    the reader's stamps: 95 frames that wait 20 ms and 5 that queue 30 ms behind the loop."""
+    from tracking.services.bench import latency_split
+
+    trace, reads = [], {}
+    for k in range(100):
+        t = T0 + k * P
+        queue = 30 * MS if k % 20 == 0 else MS
+        due, start = t + 20 * MS, t + 20 * MS + queue
+        trace.append([t, due, start, start + 3 * MS])
+        reads[t] = start + 5 * MS
+    trace.append([T0 - P, T0 - P + MS, T0 - P + MS, T0 - P + MS])  # never read: left out
+    split = latency_split(trace, reads)
+    assert split["split_frames"] == 100
+    assert split["split_wait_ms_p50"] == split["split_wait_ms_tail"] == 20.0
+    assert split["split_queue_ms_p50"] == 1.0 and split["split_queue_ms_tail"] == 30.0
+    assert split["split_step_ms_tail"] == 3.0 and split["split_read_ms_tail"] == 2.0
+    assert split["split_latency_ms_tail"] == 55.0
+    assert latency_split(trace[:10], reads) == {"split_frames": 10}
