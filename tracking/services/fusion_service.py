@@ -388,11 +388,11 @@ class FusionSource:
             for exporter in exporters:
                 exporter.publish(frame)
 
-        # The fusion step runs in a thread of its own, the event loop only receives, paces and
-        # serves: a frame arriving while the engine fuses is read at once, not after the step.
-        # The engine is Python over small arrays and holds the GIL most of the time, so the
-        # interpreter's switch interval (5 ms by default) bounds how long the loop waits for
-        # it: 1 ms keeps that wait well under a frame's transport.
+        # On the loop (the default) the step runs where it is submitted. In a thread of its
+        # own the event loop keeps receiving, pacing and serving meanwhile; the engine is
+        # Python over small arrays and holds the GIL most of the time, so the interpreter's
+        # switch interval (5 ms by default) bounds how long the loop waits for it: 1 ms keeps
+        # that wait well under a frame's transport.
         switch = sys.getswitchinterval()
         fuser: Executor
         if self.settings.fusion_step == "thread":
