@@ -80,15 +80,16 @@ class FusionPacer:
                 lags = self._lags[sensor_id] = deque(maxlen=LAG_FRAMES)
             lags.append(int(arrived_ns) - int(t_ref_ns))
             if len(lags) % GRACE_EVERY == 0:
-                ordered = sorted(lags)
-                self._grace[sensor_id] = ordered[(len(ordered) * 9) // 10]
+                self._grace[sensor_id] = max(lags)
 
     def grace_ns(self, sensor_id: str) -> int:
         """How long after a sensor's next frame should have been captured (its newest plus a
-        period) it is still waited for: the 90th percentile of its last arrival lags (capture
-        to arrival, the transport of this sensor on this machine now) plus ``margin_ns``,
-        at least ``grace_min_ns`` (timestamp jitter) and at most the delay; the delay until
-        :data:`GRACE_EVERY` lags are known."""
+        period) it is still waited for: the longest of its last :data:`LAG_FRAMES` arrival
+        lags (capture to arrival, the transport of this sensor on this machine now) plus
+        ``margin_ns``, at least ``grace_min_ns`` (timestamp jitter) and at most the delay; the
+        delay until :data:`GRACE_EVERY` lags are known. The longest, not a percentile: a frame
+        given up on that then arrives costs the instant that sensor's view, so a frame is only
+        taken for dropped once it is later than any of the last few seconds' were."""
         lag = self._grace.get(sensor_id)
         if lag is None:
             return self.delay_ns

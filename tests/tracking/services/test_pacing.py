@@ -99,6 +99,14 @@ def test_a_camera_that_is_always_slow_is_waited_for_as_long_as_it_takes() -> Non
     assert t == newest + P - 2 * MS and pacer.when_missing == 0
 
 
+def test_one_late_frame_in_the_last_seconds_makes_a_camera_waited_for_as_long() -> None:
+    pacer = FusionPacer(P, P)
+    lags = {"a": 1.0}
+    newest = warm(pacer, lags, frames=29)
+    pacer.observe("a", newest + P, newest + P + 9 * MS)  # the 30th frame: 9 ms late
+    assert pacer.grace_ns("a") == 11 * MS
+
+
 def test_a_camera_without_known_lags_is_waited_for_until_the_deadline() -> None:
     pacer = FusionPacer(P, P)
     assert pacer.grace_ns("new") == P
