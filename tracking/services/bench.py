@@ -81,7 +81,8 @@ class ServicesResult:
     skipped_instants: int
     #: The pacing alone, without any queueing: the rig's capture instants replayed through
     #: :class:`~tracking.services.pacing.FusionPacer` with a fixed 1.5 ms transport, the wait
-    #: from an instant to its being due (ms), and the share fused at the deadline.
+    #: from an instant to its being due (ms), and the share fused at the deadline (a dropped
+    #: frame is not waited for: its sensor's next frame is overdue well before the deadline).
     paced_due_ms_p50: float
     paced_due_ms_p99: float
     paced_at_deadline_share: float
@@ -103,6 +104,27 @@ class ServicesResult:
     loop_lag_ms_p99_sensor: float | None = None
     gc_max_ms_fusion: float | None = None
     gc_full_fusion: int | None = None
+    #: The share of the first window's frames fused without waiting for a sensor's dropped
+    #: frame (overdue by that sensor's own transport, :meth:`FusionPacer.grace_ns`).
+    when_missing_share: float | None = None
+    #: Each frame this client read, both windows, its latency split (:func:`latency_split`):
+    #: ``wait`` (pacing and transport), ``queue`` (the fusion service's loop busy), ``step``
+    #: (fusing, publishing) and ``read`` (to this client), ms: median, 99th percentile and
+    #: the mean over the slowest 5 % of frames (``tail``, beside their mean latency).
+    split_frames: int | None = None
+    split_wait_ms_p50: float | None = None
+    split_wait_ms_p99: float | None = None
+    split_wait_ms_tail: float | None = None
+    split_queue_ms_p50: float | None = None
+    split_queue_ms_p99: float | None = None
+    split_queue_ms_tail: float | None = None
+    split_step_ms_p50: float | None = None
+    split_step_ms_p99: float | None = None
+    split_step_ms_tail: float | None = None
+    split_read_ms_p50: float | None = None
+    split_read_ms_p99: float | None = None
+    split_read_ms_tail: float | None = None
+    split_latency_ms_tail: float | None = None
 
 
 def _free_port() -> int:
@@ -166,9 +188,14 @@ def _offset_ns(client: httpx.Client, url: str) -> int:
 
 
 def _read_latencies(
-    client: httpx.Client, url: str, seconds: float, offset_ns: int = 0
+    client: httpx.Client,
+    url: str,
+    seconds: float,
+    offset_ns: int = 0,
+    reads: dict[int, int] | None = None,
 ) -> list[float]:
-    """Long-poll ``url`` for ``seconds``; latency of every new frame (ms)."""
+    """Long-poll ``url`` for ``seconds``; latency of every new frame (ms). ``reads``, if
+    given, gets each frame's timestamp mapped to when it was read (ns, this machine)."""
     out: list[float] = []
     n = -1
     end = time.monotonic() + seconds
@@ -180,10 +207,42 @@ def _read_latencies(
         f = frame_from_json(r.json())
         n = f.frame_number
         out.append((now - (f.timestamp_ns - offset_ns)) / 1e6)
+        if reads is not None:
+            reads[f.timestamp_ns] = now
     return out
 
 
-def paced_wait(recording: Recording, transport_ns: int = 1_500_000) -> tuple[float, float, float]:
+#: The parts of a fused frame's latency, in order (see :func:`latency_split`).
+SPLIT_PARTS = ("wait", "queue", "step", "read")
+
+
+def latency_split(trace: list[list[int]], reads: dict[int, int]) -> dict[str, float]:
+    """Where the latency of the frames this client read went, from the fusion service's
+    trace (``/fusion/trace`` rows: instant, due, start, published) and the client's own read
+    stamps (same machine, same clock), ms: ``wait``, instant to due (the cameras' frames
+    after it arriving, or the deadline: pacing and transport); ``queue``, due to fusing
+    started (the service's event loop busy with something else); ``step``, fusing and
+    publishing; ``read``, published to read here (the reader's request woken, the frame
+    encoded, sent and received). For each part its median, 99th percentile and its mean
+    over the slowest 5 % of frames (``tail``: where the 99th percentile's time goes)."""
+    rows = [(r, reads[r[0]]) for r in trace if r[0] in reads]
+    out: dict[str, float] = {"split_frames": len(rows)}
+    if len(rows) < 20:
+        return out
+    a = np.array([[d - t, s - d, p - s, rd - p, rd - t] for (t, d, s, p), rd in rows]) / 1e6
+    tail = a[a[:, -1] >= np.percentile(a[:, -1], 95)]
+    for k, part in enumerate(SPLIT_PARTS):
+        p50, p99 = np.percentile(a[:, k], [50, 99])
+        out[f"split_{part}_ms_p50"] = round(float(p50), 3)
+        out[f"split_{part}_ms_p99"] = round(float(p99), 3)
+        out[f"split_{part}_ms_tail"] = round(float(tail[:, k].mean()), 3)
+    out["split_latency_ms_tail"] = round(float(tail[:, -1].mean()), 3)
+    return out
+
+
+def paced_wait(
+    recording: Recording, transport_ns: int = 1_500_000, *, arrivals: bool = True
+) -> tuple[float, float, float]:
     """Replay the simulated rig's capture instants (each camera's, on the reference clock)
     through the fusion service's pacer, every frame arriving ``transport_ns`` after its
     capture and every deadline met on time: the wait from each fused instant to its being
@@ -211,11 +270,12 @@ def paced_wait(recording: Recording, transport_ns: int = 1_500_000) -> tuple[flo
     for arrival, sid, capture in events:
         while wake is not None and wake <= arrival:
             wake = fuse_due(wake)
-        pacer.observe(sid, capture)
+        pacer.observe(sid, capture, arrival if arrivals else None)
         wake = fuse_due(arrival)
     w = np.array(waits[30:], dtype=np.float64) / 1e6  # past the start
     p50, p99 = np.percentile(w, [50, 99])
-    return float(p50), float(p99), pacer.at_deadline / max(1, pacer.when_ready + pacer.at_deadline)
+    fused = pacer.when_ready + pacer.when_missing + pacer.at_deadline
+    return float(p50), float(p99), pacer.at_deadline / max(1, fused)
 
 
 def _all_online(client: httpx.Client, fusion_url: str) -> bool:
@@ -246,7 +306,7 @@ def _delivery(
 
 
 def run(
-    sensors: int = 6, seconds: float = 20.0, seed: int = 1, fusion_step: str = "thread"
+    sensors: int = 6, seconds: float = 20.0, seed: int = 1, fusion_step: str = "loop"
 ) -> ServicesResult:
     """Start the processes, measure, stop them; ``fusion_step``: where the fusion service
     runs its fusion step (:attr:`~tracking.services.fusion_service.FusionSettings.fusion_step`)."""
@@ -322,7 +382,9 @@ def run(
                 got0, pushed0 = _delivery(client, urls, st0)
                 cpu0 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
                 t0 = time.monotonic()
-                lat = _read_latencies(client, furl, seconds / 2)
+                reads: dict[int, int] = {}
+                lat = _read_latencies(client, furl, seconds / 2, reads=reads)
+                trace = client.get(furl + "fusion/trace").json()["frames"]
                 st1 = client.get(furl + "fusion/status").json()
                 sensor_status = [client.get(u + "status").json() for u in urls.values()]
                 served_hops = [s.get("served_ms") for s in sensor_status]
@@ -357,7 +419,8 @@ def run(
                             recovery = time.monotonic() - restarted
                             break
                     time.sleep(0.02)
-                lat += _read_latencies(client, furl, seconds / 2)
+                lat += _read_latencies(client, furl, seconds / 2, reads=reads)
+                trace += client.get(furl + "fusion/trace").json()["frames"]
                 st2 = client.get(furl + "fusion/status").json()
         finally:
             for p in procs.values():
@@ -378,8 +441,11 @@ def run(
 
     (rej0, off0), (rej2, off2) = trouble(st0), trouble(st2)
     timing0, timing = st0["timing"], st1["timing"]
-    fused_n0 = timing0["when_ready"] + timing0["at_deadline"]
-    fused_n = timing["when_ready"] + timing["at_deadline"]
+
+    def fused_count(t: dict[str, Any]) -> int:
+        return int(t["when_ready"] + t.get("when_missing", 0) + t["at_deadline"])
+
+    fused_n0, fused_n = fused_count(timing0), fused_count(timing)
     fused_in = sum(got1.get(s, 0) - got0.get(s, 0) for s in ids)
     sensor_cpu = [(cpu1[s] - cpu0[s]) / wall for s in ids]
     result = ServicesResult(
@@ -411,8 +477,13 @@ def run(
         paced_due_ms_p99=paced[1],
         paced_at_deadline_share=paced[2],
     )
-    # The per-hop and event-loop figures, by name (see their fields).
-    for key, value in {**_hops(served_hops, timing.get("received_ms")), **_loops(loops)}.items():
+    result.when_missing_share = (
+        timing.get("when_missing", 0) - timing0.get("when_missing", 0)
+    ) / max(1, fused_n - fused_n0)
+    # The per-hop and event-loop figures, and the split of each read frame's latency.
+    unique = list({int(r[0]): r for r in trace}.values())
+    hops = {**_hops(served_hops, timing.get("received_ms")), **_loops(loops)}
+    for key, value in {**hops, **latency_split(unique, reads)}.items():
         setattr(result, key, value)
     return result
 
