@@ -8,11 +8,14 @@ the number of numpy calls per tick. Here each stage works on whole blocks
    into the world frame, all frames at once;
 2. cut into tracklets (one tracking id over consecutive frames) and the tracklets joined into
    persons (:mod:`~tracking.fusion.tracklets`: offline, on each tracklet's whole life);
-3. front/rear: each body's score (:func:`~tracking.fusion.facing.rear_score`, the live cues)
-   with the person's left-right axis as the prior, that axis voted by all the person's views
-   around the instant (each view's labelled axis signed by its own score without prior,
-   summed over :data:`FACING_WINDOW_S`); a view without a left-right axis keeps its
-   tracklet's neighbouring decision; a tracklet that never has one (shoulders and hips
+3. front/rear: one decision per *run* of a tracklet (cut where its labelled left-right axis
+   turns by more than 90 deg between frames: a mirroring SDK exchanges its labels only where
+   the person passes a side view), from the run's summed scores
+   (:func:`~tracking.fusion.facing.rear_score`, the live cues) with the person's left-right
+   axis as the prior, that axis voted by all the person's views around the instant (each
+   view's labelled axis signed by its run's mean score without prior, summed over
+   :data:`FACING_WINDOW_S`); a view without a left-right axis keeps its tracklet's
+   neighbouring decision; a tracklet that never has one (shoulders and hips
    hidden) is a rear view where the person's forward direction, voted nearest in time,
    points away from its camera; rear views un-mirrored;
 4. every tracklet interpolated to the fusion instants
@@ -332,9 +335,18 @@ def _facing(
     )
     row_vel = np.where(mine[:, None], vel[np.maximum(owner_of_row, 0), tick], np.nan)
     own = rear_score(rows.world, rows.states, cams, None, row_vel, fc, lateral=lat)
-    # The person's left-right axis: every view votes its labelled axis, signed by its own
+    known = lastaxis.all_finite(lat)
+    # One decision per run of a tracklet whose labelled axis turns smoothly: a mirroring SDK
+    # flips its labels only where the person passes a side view, and then the labelled axis
+    # jumps; a decision that flipped without such a jump would turn the person by 180 deg
+    # within a frame. Each row's evidence is its run's mean.
+    run = _label_runs(lat, known, rows.tracklet)
+    n_runs = int(run[-1]) + 1 if run.size else 0
+    count = np.maximum(np.bincount(run, weights=known, minlength=n_runs), 1.0)
+    run_own = (np.bincount(run, weights=np.where(known, own, 0.0), minlength=n_runs) / count)[run]
+    # The person's left-right axis: every view votes its labelled axis, signed by its run's
     # front/rear evidence, summed over the window around the instant.
-    vote = np.where(lastaxis.all_finite(lat)[:, None], lat * own[:, None], 0.0)
+    vote = np.where(known[:, None], lat * run_own[:, None], 0.0)
     votes = np.zeros((n_persons, n_ticks + 1, 3))
     np.add.at(votes, (owner_of_row[mine], tick[mine] + 1), vote[mine])
     cum = np.cumsum(votes, axis=1)
@@ -348,9 +360,9 @@ def _facing(
         axis = np.where(n > 1e-9, axis / n, np.nan)
     prior = np.where(mine[:, None], axis[np.maximum(owner_of_row, 0), tick], np.nan)
     score = rear_score(rows.world, rows.states, cams, prior, row_vel, fc, lateral=lat)
-    rear = score < 0
-    known = lastaxis.all_finite(lat)
-    rear = _fill_along(rear, known, rows.tracklet)
+    total = np.bincount(run, weights=np.where(known, score, 0.0), minlength=n_runs)
+    rear = total[run] < 0
+    rear = _fill_along(rear, _any_along(known, run), rows.tracklet)
     # A tracklet that never shows a left-right axis (shoulders and hips not tracked: a body
     # half hidden behind the car) has no labels of its own to judge. Its camera sees the
     # person's back when the person's forward direction, the axis voted nearest in time by
@@ -365,6 +377,26 @@ def _facing(
         along = facing[:, 0] * to_cam[:, 0] + facing[:, 2] * to_cam[:, 2]
         rear[blind] = np.where(np.isfinite(along), along < 0, rear[blind])
     return rear
+
+
+def _label_runs(lat: FloatArray, known: npt.NDArray[np.bool_], tracklet: IntArray) -> IntArray:
+    """``(n,)`` run ids of rows sorted by tracklet and time: a new run at every tracklet's
+    start and wherever the labelled left-right axis ``lat`` (n, 3) turns by more than 90 deg
+    from the tracklet's previous row that has one (rows without an axis stay in the run)."""
+    n = tracklet.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    idx = np.arange(n)
+    prev = np.maximum.accumulate(np.where(known, idx, -1))
+    # The previous row with an axis, strictly before each row, within the same tracklet.
+    before = np.r_[-1, prev[:-1]]
+    same = (before >= 0) & (tracklet[np.maximum(before, 0)] == tracklet)
+    b = np.maximum(before, 0)
+    with np.errstate(invalid="ignore"):
+        flip = (lat[:, 0] * lat[b, 0] + lat[:, 2] * lat[b, 2]) < 0
+    turn = known & same & flip
+    start = np.r_[True, tracklet[1:] != tracklet[:-1]]
+    return np.asarray(np.cumsum(start | turn) - 1)
 
 
 def _any_along(flags: npt.NDArray[np.bool_], group: IntArray) -> npt.NDArray[np.bool_]:

@@ -304,3 +304,48 @@ def test_a_view_without_shoulders_and_hips_is_judged_by_the_persons_heading() ->
     rear = _facing(rows, np.zeros(n, dtype=np.int64), cams, 0, P, n, 1, FusionConfig())
     assert not rear[: n // 2].any(), "the front view was taken for a rear one"
     assert rear[n // 2 :].all(), "the camera behind the person was not taken for a rear view"
+
+
+def test_a_front_rear_decision_changes_only_where_the_labels_jump() -> None:
+    """One camera behind a worker, who walks away (the motion says rear), then stands still
+    (only the SDK's front-facing labels speak, weakly for front): a mirroring SDK keeps its
+    labels until the person passes a side view, so that whole run is one rear view. The
+    worker then turns round to face the camera; the SDK's labels jump at the side view, and
+    from there on it is a front view."""
+    from scipy.spatial.transform import Rotation
+
+    from tracking.body import MIRROR, Joint
+    from tracking.fusion.batch import _facing, _Rows
+    from tracking.fusion.facing import forward_axis
+    from tracking.fusion.synthetic import TEMPLATE
+
+    body = TEMPLATE - TEMPLATE.mean(axis=0)
+    fwd = forward_axis(body)
+    cams = (-3.0 * fwd + np.array([0.0, 1.5, 0.0]))[None]
+    walk, stand, turn, face = 15, 12, 16, 10
+    n = walk + stand + turn + face
+    angle = np.r_[np.zeros(walk + stand), np.linspace(0, np.pi, turn), np.full(face, np.pi)]
+    true = np.einsum("tij,kj->tki", Rotation.from_euler("y", angle[:, None]).as_matrix(), body)
+    true += np.array([0.0, 1.0, 0.0]) + np.minimum(np.arange(n), walk)[:, None, None] * DT * fwd
+    labelled = np.where((angle < np.pi / 2)[:, None, None], true[:, MIRROR], true)  # the SDK
+    tracked = np.full(N_JOINTS, int(TrackingState.Tracked), dtype=np.uint8)
+    for j in (Joint.FootLeft, Joint.FootRight):  # no feet cue
+        tracked[int(j)] = int(TrackingState.NotTracked)
+    labelled[:, tracked == 0] = np.nan
+    frames = np.arange(n, dtype=np.int64)
+    rows = _Rows(
+        sensor=np.zeros(n, dtype=np.int64),
+        t_ns=frames * P,
+        frame=frames,
+        tid=np.full(n, 7, dtype=np.uint64),
+        cam=labelled.copy(),
+        world=labelled,
+        states=np.repeat(tracked[None], n, 0),
+        ori=np.full((n, N_JOINTS, 4), np.nan),
+        conf=np.ones((n, N_JOINTS)),
+        tracklet=np.zeros(n, dtype=np.int64),
+    )
+    rear = _facing(rows, np.zeros(n, dtype=np.int64), cams, 0, P, n, 1, FusionConfig())
+    assert rear[:walk].all(), "walking away from the camera was not taken for a rear view"
+    assert rear[walk : walk + stand].all(), "standing still turned the person round"
+    np.testing.assert_array_equal(rear[walk + stand :], angle[walk + stand :] < np.pi / 2)
