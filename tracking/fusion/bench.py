@@ -25,6 +25,12 @@ Methods
     from the views of the ``ours_causal`` run (aligned, un-mirrored, associated). ``ours``
     is the offline default (:func:`~tracking.fusion.offline.fuse_offline`: batch path,
     smoother, kinematic body), ``ours_causal`` the live engine's filter tick by tick.
+    What bridging the joints ``ours`` has no estimate of could give: ``ours_bridged`` (``ours``
+    with :mod:`~tracking.fusion.bridge`, not the default), ``oracle_bridge_truth`` (those
+    joints bridged the same way, but from the truth at each gap's ends, along the true bones:
+    the best any bridging across the same gaps from time and the body can do) and
+    ``oracle_fill_truth`` (those joints at their truth: the ceiling of any method that keeps
+    ``ours`` where it has an estimate).
 
 Timing
     ``us_per_tick_median``: median wall time of one tick (pushing the frames that arrived plus
@@ -47,6 +53,7 @@ import json
 import os
 import platform
 import time
+import warnings
 from datetime import date
 from pathlib import Path
 from typing import Any, Final
@@ -57,7 +64,7 @@ import numpy.typing as npt
 from tracking.fusion.align import AlignConfig
 from tracking.fusion.engine import FusedFrame, FusionConfig, FusionEngine
 from tracking.fusion.metrics import Scores, Track, match, observed_at, score, seen_at, truth_at
-from tracking.fusion.offline import fuse_frames
+from tracking.fusion.offline import OfflineFusion, fuse_frames
 from tracking.recording import Recording
 from tracking.sync import ClockModel
 
@@ -73,6 +80,9 @@ ALL_METHODS: Final = (
     "paper",
     "ours_causal",
     "ours",
+    "ours_bridged",
+    "oracle_bridge_truth",
+    "oracle_fill_truth",
 )
 LATENCY_NS: Final = 70_000_000
 SECONDS: Final = 60.0
@@ -208,7 +218,52 @@ def evaluate(
         seen=seen_at(rec, off.t_ns),
     )
     extra["bone_sd_mm"]["ours"] = _bone_sd_mm(track)
+    results.update(_bridging(off, rec))
     return {m: results[m] for m in ALL_METHODS if m in results}, extra
+
+
+def _bridging(off: OfflineFusion, rec: Recording) -> dict[str, Scores]:
+    """What bridging the joints ``ours`` has no estimate of could give (module docstring):
+    ``ours_bridged``, ``oracle_bridge_truth`` and ``oracle_fill_truth``."""
+    from tracking.fusion.bridge import BridgeConfig, bridge
+    from tracking.fusion.filter import bone_lengths
+
+    assert rec.truth is not None
+    truth = truth_at(rec.truth.persons, off.t_ns)
+    observed, seen = observed_at(rec, off.t_ns), seen_at(rec, off.t_ns)
+    t_n = off.present.shape[0]
+
+    def track_of(positions: FloatArray) -> Track:
+        return [
+            {int(off.person_id[p]): positions[t, p] for p in np.flatnonzero(off.present[t])}
+            for t in range(t_n)
+        ]
+
+    def scored(positions: FloatArray) -> Scores:
+        return score(track_of(positions), truth, observed, seen=seen)
+
+    dt_s = float(off.t_ns[1] - off.t_ns[0]) / 1e9 if t_n > 1 else 1 / 30
+    # The truth of the true person each fused person is matched to, instant by instant.
+    true = np.full(off.positions.shape, np.nan)
+    row = {int(pid): k for k, pid in enumerate(off.person_id.tolist())}
+    for t, m in enumerate(match(track_of(off.positions), truth)):
+        for name, pid in m.items():
+            true[t, row[pid]] = truth[name][t]
+    have = np.asarray(np.isfinite(off.positions).all(axis=-1))
+    hidden = np.asarray(off.present[..., None] & ~have & np.isfinite(true).all(axis=-1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a person never matched
+        per_instant = bone_lengths(true.reshape(-1, *true.shape[2:])).reshape(t_n, len(row), -1)
+        true_bones = np.nanmedian(per_instant, axis=0)  # (P, 24)
+    ends = bridge(
+        np.where(have[..., None], true, np.nan), off.present, true_bones, dt_s,
+        BridgeConfig(max_gap_s=np.inf, max_hold_s=np.inf),
+    ).positions  # fmt: skip
+    return {
+        "ours_bridged": scored(bridge(off.positions, off.present, off.bones, dt_s).positions),
+        "oracle_bridge_truth": scored(np.where(have[..., None], off.positions, ends)),
+        "oracle_fill_truth": scored(np.where(hidden[..., None], true, off.positions)),
+    }
 
 
 def tick_times_us(
@@ -303,7 +358,9 @@ def _targets(
     field -> value)."""
     ours = one["ours"]
     others = [
-        s["mpjpe_mm"] for m, s in one.items() if m not in ("ours", "best_single", "best_fixed")
+        s["mpjpe_mm"]
+        for m, s in one.items()
+        if m not in ("ours", "best_single", "best_fixed") and not m.startswith("oracle_")
     ]
     return {
         "ours_lowest_mpjpe_of_non_oracle": ours["mpjpe_mm"] < min(others),

@@ -30,6 +30,7 @@ from tracking.body import TrackingState
 from tracking.conventions import KINECT2_PERIOD_NS, NS_PER_S
 from tracking.errors import ValidationError
 from tracking.fusion.align import repair_clock_jumps
+from tracking.fusion.bridge import BridgeConfig, bridge
 from tracking.fusion.engine import FUSION_SENSOR_ID, FusedFrame, FusionConfig, FusionEngine
 from tracking.fusion.issues import IssueLog
 from tracking.fusion.kinematic import BONE_NAMES, BodyConfig, estimate_bones, fit_body
@@ -220,9 +221,13 @@ def fuse_offline(
     smoother: SmootherConfig | None = None,
     body: BodyConfig | None = None,
     keep_views: bool = False,
+    bridging: BridgeConfig | None = None,
 ) -> OfflineFusion:
     """The offline path as arrays (module docstring). ``config.filter = None`` or a method
-    other than ``ours`` gives the combined views unsmoothed, as the live engine does."""
+    other than ``ours`` gives the combined views unsmoothed, as the live engine does.
+    ``bridging``: also place the joints the smoother has no estimate of along the kinematic
+    body (:mod:`~tracking.fusion.bridge`; off by default: on the simulator it gains under a
+    point of body coverage for 3-5 mm MPJPE, ``docs/fusion.md``)."""
     from tracking.fusion.batch import measure
 
     cfg = config or FusionConfig()
@@ -242,6 +247,9 @@ def fuse_offline(
         bones = estimate_bones(sm.positions, good, body)
         positions = fit_body(sm.positions, sm.sigma, bones, body)
         sigma = sm.sigma
+        if bridging is not None:
+            br = bridge(positions, present, bones, period_ns / NS_PER_S, bridging)
+            positions, sigma = br.positions, np.where(br.bridged, br.sigma, sigma)
     else:
         positions = m.positions
         sigma = np.full(m.weight.shape, np.nan)
