@@ -25,12 +25,13 @@ Methods
     from the views of the ``ours_causal`` run (aligned, un-mirrored, associated). ``ours``
     is the offline default (:func:`~tracking.fusion.offline.fuse_offline`: batch path,
     smoother, kinematic body), ``ours_causal`` the live engine's filter tick by tick.
-    What bridging the joints ``ours`` has no estimate of could give: ``ours_bridged`` (``ours``
-    with :mod:`~tracking.fusion.bridge`, not the default), ``oracle_bridge_truth`` (those
-    joints bridged the same way, but from the truth at each gap's ends, along the true bones:
-    the best any bridging across the same gaps from time and the body can do) and
-    ``oracle_fill_truth`` (those joints at their truth: the ceiling of any method that keeps
-    ``ours`` where it has an estimate).
+    ``ours`` bridges the joints the smoother has no estimate of across gaps up to 0.5 s
+    (:mod:`~tracking.fusion.bridge`); what bridging gives and could give, on the same gaps:
+    ``ours_unbridged`` (``ours`` without it), ``ours_long_bridge`` (gaps up to 3 s, held 1 s
+    from one side), ``oracle_bridge_truth`` (every gap bridged the same way but from the truth
+    at its ends, along the true bones: the best bridging from time and the body can do) and
+    ``oracle_fill_truth`` (the joints in those gaps at their truth: the ceiling of any method
+    that keeps the smoothed skeleton where it has one).
 
 Timing
     ``us_per_tick_median``: median wall time of one tick (pushing the frames that arrived plus
@@ -80,11 +81,14 @@ ALL_METHODS: Final = (
     "paper",
     "ours_causal",
     "ours",
-    "ours_bridged",
+    "ours_unbridged",
+    "ours_long_bridge",
     "oracle_bridge_truth",
     "oracle_fill_truth",
 )
 LATENCY_NS: Final = 70_000_000
+#: ``ours_long_bridge``: the longest gap bridged from both sides and hold from one (s).
+LONG_BRIDGE_S: Final = (3.0, 1.0)
 SECONDS: Final = 60.0
 
 
@@ -223,8 +227,9 @@ def evaluate(
 
 
 def _bridging(off: OfflineFusion, rec: Recording) -> dict[str, Scores]:
-    """What bridging the joints ``ours`` has no estimate of could give (module docstring):
-    ``ours_bridged``, ``oracle_bridge_truth`` and ``oracle_fill_truth``."""
+    """What bridging the joints the smoother has no estimate of gives and could give (module
+    docstring): ``ours_unbridged``, ``ours_long_bridge``, ``oracle_bridge_truth`` and
+    ``oracle_fill_truth``."""
     from tracking.fusion.bridge import BridgeConfig, bridge
     from tracking.fusion.filter import bone_lengths
 
@@ -243,13 +248,15 @@ def _bridging(off: OfflineFusion, rec: Recording) -> dict[str, Scores]:
         return score(track_of(positions), truth, observed, seen=seen)
 
     dt_s = float(off.t_ns[1] - off.t_ns[0]) / 1e9 if t_n > 1 else 1 / 30
+    # The smoothed, fitted skeleton before bridging: its gaps are what the rows bridge.
+    smoothed = np.where(off.bridged[..., None], np.nan, off.positions)
     # The truth of the true person each fused person is matched to, instant by instant.
     true = np.full(off.positions.shape, np.nan)
     row = {int(pid): k for k, pid in enumerate(off.person_id.tolist())}
-    for t, m in enumerate(match(track_of(off.positions), truth)):
+    for t, m in enumerate(match(track_of(smoothed), truth)):
         for name, pid in m.items():
             true[t, row[pid]] = truth[name][t]
-    have = np.asarray(np.isfinite(off.positions).all(axis=-1))
+    have = np.asarray(np.isfinite(smoothed).all(axis=-1))
     hidden = np.asarray(off.present[..., None] & ~have & np.isfinite(true).all(axis=-1))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a person never matched
@@ -259,10 +266,13 @@ def _bridging(off: OfflineFusion, rec: Recording) -> dict[str, Scores]:
         np.where(have[..., None], true, np.nan), off.present, true_bones, dt_s,
         BridgeConfig(max_gap_s=np.inf, max_hold_s=np.inf),
     ).positions  # fmt: skip
+    longer = BridgeConfig(max_gap_s=LONG_BRIDGE_S[0], max_hold_s=LONG_BRIDGE_S[1])
+    long_bridge = bridge(smoothed, off.present, off.bones, dt_s, longer).positions
     return {
-        "ours_bridged": scored(bridge(off.positions, off.present, off.bones, dt_s).positions),
-        "oracle_bridge_truth": scored(np.where(have[..., None], off.positions, ends)),
-        "oracle_fill_truth": scored(np.where(hidden[..., None], true, off.positions)),
+        "ours_unbridged": scored(smoothed),
+        "ours_long_bridge": scored(long_bridge),
+        "oracle_bridge_truth": scored(np.where(have[..., None], smoothed, ends)),
+        "oracle_fill_truth": scored(np.where(hidden[..., None], true, smoothed)),
     }
 
 

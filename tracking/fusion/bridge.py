@@ -45,8 +45,8 @@ class BridgeConfig:
     reported standard deviation of a bridged joint, growing with the time to its gap's nearer
     end."""
 
-    max_gap_s: float = 3.0
-    max_hold_s: float = 1.0
+    max_gap_s: float = 0.5
+    max_hold_s: float = 0.1
     sigma0: float = 0.035
     sigma_rate: float = 0.2
 

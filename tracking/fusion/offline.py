@@ -194,8 +194,10 @@ class OfflineFusion:
     ``positions`` (T, P, 25, 3) m (NaN: no estimate), ``sigma`` (T, P, 25) their standard
     deviation (m; NaN where unknown: methods other than ``ours``), ``states`` (T, P, 25),
     ``orientations`` (T, P, 25, 4), ``bones`` (P, 24) each person's bone lengths (m),
-    ``measured`` (T, P, 25, 3) the combined views before smoothing, ``sensor_ids``, and
-    ``views`` (S, T, P, 25, 3) when kept."""
+    ``measured`` (T, P, 25, 3) the combined views before smoothing, ``sensor_ids``,
+    ``bridged`` (T, P, 25) the joints placed along the kinematic body across a gap
+    (:mod:`~tracking.fusion.bridge`; their state is Inferred), and ``views`` (S, T, P, 25, 3)
+    when kept."""
 
     t_ns: npt.NDArray[np.int64]
     person_id: npt.NDArray[np.int64]
@@ -207,6 +209,7 @@ class OfflineFusion:
     bones: npt.NDArray[np.float64]
     measured: npt.NDArray[np.float64]
     sensor_ids: tuple[str, ...]
+    bridged: npt.NDArray[np.bool_]
     views: npt.NDArray[np.float64] | None = None
 
 
@@ -221,13 +224,12 @@ def fuse_offline(
     smoother: SmootherConfig | None = None,
     body: BodyConfig | None = None,
     keep_views: bool = False,
-    bridging: BridgeConfig | None = None,
+    bridging: BridgeConfig | None = BridgeConfig(),
 ) -> OfflineFusion:
     """The offline path as arrays (module docstring). ``config.filter = None`` or a method
     other than ``ours`` gives the combined views unsmoothed, as the live engine does.
-    ``bridging``: also place the joints the smoother has no estimate of along the kinematic
-    body (:mod:`~tracking.fusion.bridge`; off by default: on the simulator it gains under a
-    point of body coverage for 3-5 mm MPJPE, ``docs/fusion.md``)."""
+    ``bridging``: how the joints the smoother has no estimate of are placed along the
+    kinematic body across short gaps (:mod:`~tracking.fusion.bridge`; ``None``: not)."""
     from tracking.fusion.batch import measure
 
     cfg = config or FusionConfig()
@@ -238,6 +240,7 @@ def fuse_offline(
     p_n = m.person_id.shape[0]
     present = m.present
     tracked = m.states == int(TrackingState.Tracked)
+    bridged = np.zeros(m.weight.shape, dtype=bool)
     if cfg.method == "ours" and cfg.filter is not None:
         sc = smoother or SmootherConfig(filter=cfg.filter)
         r = measurement_variance(m.weight, sc)
@@ -250,6 +253,7 @@ def fuse_offline(
         if bridging is not None:
             br = bridge(positions, present, bones, period_ns / NS_PER_S, bridging)
             positions, sigma = br.positions, np.where(br.bridged, br.sigma, sigma)
+            bridged = br.bridged
     else:
         positions = m.positions
         sigma = np.full(m.weight.shape, np.nan)
@@ -270,6 +274,7 @@ def fuse_offline(
         bones=bones,
         measured=m.positions,
         sensor_ids=m.sensor_ids,
+        bridged=bridged & have,
         views=m.views,
     )
 

@@ -36,7 +36,8 @@ def test_a_rigid_turning_body_is_bridged_exactly_and_only_where_hidden() -> None
     gap = slice(20, 50)  # 1 s
     seen[gap, 0, HIDDEN] = np.nan
     bones = bone_lengths(truth[0])  # (1, 24)
-    out = bridge(seen, np.ones((t_n, 1), dtype=bool), bones, DT)
+    cfg = BridgeConfig(max_gap_s=1.5)
+    out = bridge(seen, np.ones((t_n, 1), dtype=bool), bones, DT, cfg)
     np.testing.assert_allclose(out.positions, truth, atol=1e-9)
     expect = np.zeros(truth.shape[:-1], dtype=bool)
     expect[gap, 0, HIDDEN] = True
