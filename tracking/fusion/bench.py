@@ -24,7 +24,7 @@ Methods
     gets), and the engine's methods of :mod:`~tracking.fusion.baselines`. The oracles pick
     from the views of the ``ours_causal`` run (aligned, un-mirrored, associated). ``ours``
     is the offline default (:func:`~tracking.fusion.offline.fuse_offline`: batch path,
-    smoother, kinematic body), ``ours_causal`` the live engine's filter tick by tick.
+    smoother, kinematic body, bridging), ``ours_causal`` the live engine's filter tick by tick.
     ``ours`` bridges the joints the smoother has no estimate of across gaps up to 0.5 s
     (:mod:`~tracking.fusion.bridge`); what bridging gives and could give, on the same gaps:
     ``ours_unbridged`` (``ours`` without it), ``ours_long_bridge`` (gaps up to 3 s, held 1 s

@@ -16,9 +16,11 @@ few per cent of the great-circle arc for the angles one bone turns in a gap). A 
 joint's standard deviation is its bridged neighbour's (if any) plus ``sigma0 + sigma_rate``
 times the time to the nearer end of its bone's gap: the per-coordinate RMS error of bridged
 joints on the simulator (``workshop-6``, development seeds 1-3) was 37 mm within 0.1 s of an
-end, 81 mm at 0.1-0.3 s, 142 mm at 0.3-0.6 s, 198 mm at 0.6-1 s. Bridging is not part of
-the default offline path (:func:`~tracking.fusion.offline.fuse_offline` ``bridging``): the
-benchmark's ``ours_bridged`` and its oracles say why (``docs/fusion.md``).
+end, 81 mm at 0.1-0.3 s, 142 mm at 0.3-0.6 s, 198 mm at 0.6-1 s. The default offline path
+(:func:`~tracking.fusion.offline.fuse_offline` ``bridging``) bridges gaps up to 0.5 s and
+holds 0.1 s: longer bridging gained little more coverage for several mm of MPJPE, and even
+the truth at a gap's ends does not carry much further (the benchmark's ``ours_long_bridge``
+and ``oracle_bridge_truth``, ``docs/fusion.md``).
 """
 
 from __future__ import annotations

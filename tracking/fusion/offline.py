@@ -9,7 +9,9 @@ frame; the input's ground truth is kept for evaluation, the input problems are l
   (:mod:`~tracking.fusion.batch`) combines every instant's views as arrays, the
   fixed-interval smoother (:mod:`~tracking.fusion.smoother`) uses past and future, and the
   kinematic body (:mod:`~tracking.fusion.kinematic`) holds each person to one set of bone
-  lengths, which ``meta["bone_lengths_m"]`` lists per person id. Each joint's ``confidence``
+  lengths, which ``meta["bone_lengths_m"]`` lists per person id; a joint hidden for up to
+  0.5 s is bridged along that body from its neighbour (:mod:`~tracking.fusion.bridge`, state
+  Inferred). Each joint's ``confidence``
   carries its standard deviation ``sigma``: ``confidence = 1 / (1 + (sigma / 30 mm)^2)``
   (:func:`sigma_from_confidence` reads it back).
 * **causal** (``causal=True``, :func:`fuse_frames`): the live engine driven tick by tick;
@@ -316,7 +318,7 @@ def offline_recording(
         truth=source.truth,
         meta={
             "source": "fusion",
-            "fusion_path": "offline (smoother, kinematic body)",
+            "fusion_path": "offline (smoother, kinematic body, short gaps bridged)",
             "fused_sensors": list(result.sensor_ids),
             "input_meta": dict(source.meta),
             "frame": "world (registered); tracking_id = person id",
