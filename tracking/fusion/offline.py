@@ -250,12 +250,14 @@ def fuse_offline(
         good = tracked & (m.weight >= (body or BodyConfig()).min_weight)
         good &= np.nan_to_num(sm.sigma, nan=np.inf) <= (body or BodyConfig()).max_sigma_m
         bones = estimate_bones(sm.positions, good, body)
-        positions = fit_body(sm.positions, sm.sigma, bones, body)
-        sigma = sm.sigma
+        positions, sigma = sm.positions, sm.sigma
         if bridging is not None:
             br = bridge(positions, present, bones, period_ns / NS_PER_S, bridging)
             positions, sigma = br.positions, np.where(br.bridged, br.sigma, sigma)
             bridged = br.bridged
+        # The fit after bridging: a bridged joint's other bones (a knee bridged from its hip,
+        # the ankle seen) are held too, the less certain joint moving the more.
+        positions = fit_body(positions, sigma, bones, body)
     else:
         positions = m.positions
         sigma = np.full(m.weight.shape, np.nan)
