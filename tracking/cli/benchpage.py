@@ -251,6 +251,14 @@ def _fusion() -> list[Figure]:
         Figure("ours: body coverage where every body joint is in some view, one worker",
                at("methods", "ours", "coverage_body_seen"),
                at("methods", "ours_causal", "coverage_body_seen"), (">=", 0.95), digits=3),
+        Figure("oracle: body coverage, the smoother's gaps bridged from the truth at their "
+               "ends, one worker (baseline: ours without bridging)",
+               at("methods", "oracle_bridge_truth", "coverage_body"),
+               at("methods", "ours_unbridged", "coverage_body"), None, digits=3),
+        Figure("oracle: body coverage, the smoother's gaps at their truth (the ceiling of "
+               "bridging), one worker (baseline: ours without bridging)",
+               at("methods", "oracle_fill_truth", "coverage_body"),
+               at("methods", "ours_unbridged", "coverage_body"), None, digits=3),
         Figure("ours: coverage (all 25 joints), one worker", at("methods", "ours", "coverage"),
                at("methods", "ours_causal", "coverage"), None, digits=3),
         Figure("ours: left/right swaps, two workers (every seed)",

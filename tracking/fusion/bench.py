@@ -87,6 +87,8 @@ ALL_METHODS: Final = (
     "oracle_fill_truth",
 )
 LATENCY_NS: Final = 70_000_000
+#: Rows that are ``ours`` with one step changed: not rivals in the targets.
+ABLATIONS: Final = ("ours_unbridged", "ours_long_bridge")
 #: ``ours_long_bridge``: the longest gap bridged from both sides and hold from one (s).
 LONG_BRIDGE_S: Final = (3.0, 1.0)
 SECONDS: Final = 60.0
@@ -370,7 +372,8 @@ def _targets(
     others = [
         s["mpjpe_mm"]
         for m, s in one.items()
-        if m not in ("ours", "best_single", "best_fixed") and not m.startswith("oracle_")
+        if m not in ("ours", "best_single", "best_fixed", *ABLATIONS)
+        and not m.startswith("oracle_")
     ]
     return {
         "ours_lowest_mpjpe_of_non_oracle": ours["mpjpe_mm"] < min(others),
