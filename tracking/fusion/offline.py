@@ -9,7 +9,9 @@ frame; the input's ground truth is kept for evaluation, the input problems are l
   (:mod:`~tracking.fusion.batch`) combines every instant's views as arrays, the
   fixed-interval smoother (:mod:`~tracking.fusion.smoother`) uses past and future, and the
   kinematic body (:mod:`~tracking.fusion.kinematic`) holds each person to one set of bone
-  lengths, which ``meta["bone_lengths_m"]`` lists per person id. Each joint's ``confidence``
+  lengths, which ``meta["bone_lengths_m"]`` lists per person id; a joint hidden for up to
+  0.5 s is bridged along that body from its neighbour (:mod:`~tracking.fusion.bridge`, state
+  Inferred). Each joint's ``confidence``
   carries its standard deviation ``sigma``: ``confidence = 1 / (1 + (sigma / 30 mm)^2)``
   (:func:`sigma_from_confidence` reads it back).
 * **causal** (``causal=True``, :func:`fuse_frames`): the live engine driven tick by tick;
@@ -30,6 +32,7 @@ from tracking.body import TrackingState
 from tracking.conventions import KINECT2_PERIOD_NS, NS_PER_S
 from tracking.errors import ValidationError
 from tracking.fusion.align import repair_clock_jumps
+from tracking.fusion.bridge import BridgeConfig, bridge
 from tracking.fusion.engine import FUSION_SENSOR_ID, FusedFrame, FusionConfig, FusionEngine
 from tracking.fusion.issues import IssueLog
 from tracking.fusion.kinematic import BONE_NAMES, BodyConfig, estimate_bones, fit_body
@@ -193,8 +196,10 @@ class OfflineFusion:
     ``positions`` (T, P, 25, 3) m (NaN: no estimate), ``sigma`` (T, P, 25) their standard
     deviation (m; NaN where unknown: methods other than ``ours``), ``states`` (T, P, 25),
     ``orientations`` (T, P, 25, 4), ``bones`` (P, 24) each person's bone lengths (m),
-    ``measured`` (T, P, 25, 3) the combined views before smoothing, ``sensor_ids``, and
-    ``views`` (S, T, P, 25, 3) when kept."""
+    ``measured`` (T, P, 25, 3) the combined views before smoothing, ``sensor_ids``,
+    ``bridged`` (T, P, 25) the joints placed along the kinematic body across a gap
+    (:mod:`~tracking.fusion.bridge`; their state is Inferred), and ``views`` (S, T, P, 25, 3)
+    when kept."""
 
     t_ns: npt.NDArray[np.int64]
     person_id: npt.NDArray[np.int64]
@@ -206,6 +211,7 @@ class OfflineFusion:
     bones: npt.NDArray[np.float64]
     measured: npt.NDArray[np.float64]
     sensor_ids: tuple[str, ...]
+    bridged: npt.NDArray[np.bool_]
     views: npt.NDArray[np.float64] | None = None
 
 
@@ -220,9 +226,12 @@ def fuse_offline(
     smoother: SmootherConfig | None = None,
     body: BodyConfig | None = None,
     keep_views: bool = False,
+    bridging: BridgeConfig | None = BridgeConfig(),
 ) -> OfflineFusion:
     """The offline path as arrays (module docstring). ``config.filter = None`` or a method
-    other than ``ours`` gives the combined views unsmoothed, as the live engine does."""
+    other than ``ours`` gives the combined views unsmoothed, as the live engine does.
+    ``bridging``: how the joints the smoother has no estimate of are placed along the
+    kinematic body across short gaps (:mod:`~tracking.fusion.bridge`; ``None``: not)."""
     from tracking.fusion.batch import measure
 
     cfg = config or FusionConfig()
@@ -233,6 +242,7 @@ def fuse_offline(
     p_n = m.person_id.shape[0]
     present = m.present
     tracked = m.states == int(TrackingState.Tracked)
+    bridged = np.zeros(m.weight.shape, dtype=bool)
     if cfg.method == "ours" and cfg.filter is not None:
         sc = smoother or SmootherConfig(filter=cfg.filter)
         r = measurement_variance(m.weight, sc)
@@ -240,8 +250,14 @@ def fuse_offline(
         good = tracked & (m.weight >= (body or BodyConfig()).min_weight)
         good &= np.nan_to_num(sm.sigma, nan=np.inf) <= (body or BodyConfig()).max_sigma_m
         bones = estimate_bones(sm.positions, good, body)
-        positions = fit_body(sm.positions, sm.sigma, bones, body)
-        sigma = sm.sigma
+        positions, sigma = sm.positions, sm.sigma
+        if bridging is not None:
+            br = bridge(positions, present, bones, period_ns / NS_PER_S, bridging)
+            positions, sigma = br.positions, np.where(br.bridged, br.sigma, sigma)
+            bridged = br.bridged
+        # The fit after bridging: a bridged joint's other bones (a knee bridged from its hip,
+        # the ankle seen) are held too, the less certain joint moving the more.
+        positions = fit_body(positions, sigma, bones, body)
     else:
         positions = m.positions
         sigma = np.full(m.weight.shape, np.nan)
@@ -262,6 +278,7 @@ def fuse_offline(
         bones=bones,
         measured=m.positions,
         sensor_ids=m.sensor_ids,
+        bridged=bridged & have,
         views=m.views,
     )
 
@@ -303,7 +320,7 @@ def offline_recording(
         truth=source.truth,
         meta={
             "source": "fusion",
-            "fusion_path": "offline (smoother, kinematic body)",
+            "fusion_path": "offline (smoother, kinematic body, short gaps bridged)",
             "fused_sensors": list(result.sensor_ids),
             "input_meta": dict(source.meta),
             "frame": "world (registered); tracking_id = person id",
