@@ -17,6 +17,12 @@ Fit: Tukey-biweight IRLS of all correspondences from a fitted start (the centre-
 start is needed for the front/rear decision anyway, so no RANSAC), each row weighted by the
 product of the two joints' confidences and the caller's per-sample weight (0 leaves a sample
 out: held-out blocks, bootstrap resampling).
+
+Least-squares twin (:func:`least_squares_twin`): the same correspondences, every one weighted
+alike, one closed-form fit. Where the two cameras' body models place joints systematically
+differently, the robust and the least-squares fit settle on different poses; the difference
+is a property of the data, not of the sample (it does not shrink with resampling), and it is
+reported as part of the pose's uncertainty (:mod:`~tracking.registration.uncertainty`).
 """
 
 from __future__ import annotations
@@ -173,3 +179,27 @@ def fit_all_joints(
     if corr is None or isinstance(result, FitFailed):
         return FitFailed("no fit round ran (rounds < 1)")
     return result, corr
+
+
+def least_squares_twin(
+    pairs: Pairs,
+    to_a: FloatArray,
+    to_b: FloatArray,
+    pose: FloatArray,
+    *,
+    model: Model,
+    fit_height: bool = True,
+    sample_weight: FloatArray | None = None,
+) -> FloatArray | FitFailed:
+    """The least-squares rigid fit ``(4, 4)`` (frames ``to_a`` / ``to_b``) of the all-joint
+    correspondences that ``pose`` (the robust all-joint pose of the same frames) labels
+    front/rear, each row weighted by the confidences and ``sample_weight`` ``(N,)`` only,
+    no reweighting (module docstring)."""
+    n = len(pairs)
+    sw = np.ones(n) if sample_weight is None else np.asarray(sample_weight, dtype=np.float64)
+    corr = joint_correspondences(pairs, to_a, to_b, pose)
+    w = corr.weight * sw[corr.sample]
+    keep = w > 0
+    if keep.sum() < 30:
+        return FitFailed(f"{int(keep.sum())} joint correspondences; at least 30 are needed")
+    return fit(corr.src[keep], corr.dst[keep], w[keep], model=model, fit_height=fit_height)

@@ -39,7 +39,11 @@ import numpy as np
 import numpy.typing as npt
 
 from tracking.recording import Recording
-from tracking.registration.alljoint import fit_all_joints, joint_correspondences
+from tracking.registration.alljoint import (
+    fit_all_joints,
+    joint_correspondences,
+    least_squares_twin,
+)
 from tracking.registration.capture import NeckTrack, capture
 from tracking.registration.chains import (
     Chain,
@@ -571,6 +575,7 @@ def _select_steps(
         pipes["neck" if len(config.joints) > 1 else "centre_joints"] = (False, False, other)
     frames_of = {config.joints: frames}
     fitters: dict[str, Fitter] = {}
+    twins: dict[str, Callable[..., FloatArray | None]] = {}
     for name, (bal, vb, joints) in pipes.items():
         if joints not in frames_of:
             frames_of[joints] = _Frames(pairs, frames.to_a, frames.to_b, joints)
@@ -590,6 +595,24 @@ def _select_steps(
             return None if isinstance(res, FitFailed) else invert(fa) @ res[0].b_to_a @ fb_sw
 
         fitters["all_joints"] = all_joint_fitter
+
+        def least_squares_fitter(
+            sw: FloatArray, robust_pose: FloatArray | None = None
+        ) -> FloatArray | None:
+            """The all-joint fit's least-squares twin (camera space) for weights ``sw``,
+            labelled front/rear by ``robust_pose`` (the all-joint pose of the same weights;
+            fitted when not given)."""
+            robust_pose = all_joint_fitter(sw) if robust_pose is None else robust_pose
+            if robust_pose is None:
+                return None
+            fb_sw = replane(sw) if floors and replane is not None else fb
+            res = least_squares_twin(
+                pairs, fa, fb_sw, fa @ robust_pose @ invert(fb_sw), model=m,
+                fit_height=fit_height, sample_weight=sw,
+            )  # fmt: skip
+            return None if isinstance(res, FitFailed) else invert(fa) @ res @ fb_sw
+
+        twins["all_joints"] = least_squares_fitter
     rivals: list[str] = []
     if config.all_joints is True:
         chosen = "all_joints"
@@ -610,6 +633,15 @@ def _select_steps(
         notes["selection"]["chosen"] = "configured"
         fallback = fitters.get("configured", fitters["plain"])
         return result.b_to_a, result.inliers, fallback, alternatives
+    if chosen in twins:
+        # The definitional uncertainty of the pose (JCGM 200:2012, 2.27): where the two
+        # views' skeletons disagree systematically (each camera's body model places a joint
+        # a little differently), a robust and a least-squares fit of the same correspondences
+        # define "the" pose differently, by an amount that resampling the walk cannot see
+        # (both move together). The least-squares twin's distance enters the bounds.
+        twin = twins[chosen](np.ones(len(pairs)), pose)
+        if twin is not None:
+            alternatives["least_squares"] = twin
     if chosen == "all_joints":
         corr = joint_correspondences(pairs, np.eye(4), np.eye(4), pose)
         notes["all_joints"] = {"correspondences": len(corr), "mirrored_samples":
