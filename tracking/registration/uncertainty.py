@@ -12,9 +12,14 @@ Reported: ``rotation_sd_deg`` (root mean square angle between resampled and full
 rotation), ``translation_sd_mm`` (the same for the camera's origin, b's origin in a's frame),
 ``at_person_sd_mm`` (for the point where the person stood, the median neck: what a skeleton
 fused from both views moves by), and their 95 % bounds ``*_ci95_*`` (Hotelling's prediction
-bound for a 3-D error from as many blocks, see :func:`block_bootstrap`). The bounds cover the
-estimator's random error; a bias common to all resamples (a joint that both cameras misplace
-the same way) is beyond what resampling can see.
+bound for a 3-D error from as many blocks, see :func:`block_bootstrap`). The bootstrap covers
+the estimator's random error; a bias common to all resamples is beyond what resampling can
+see. Part of it is added as the model spread (:func:`model_spread`): the poses of the fits the
+data cannot tell apart, and the least-squares twin of a robust all-joint fit (the two views'
+body models place joints systematically differently, so the robust and the least-squares
+definitions of the pose differ by the same amount in every resample; the definitional
+uncertainty of JCGM 200:2012, 2.27). A bias every definition shares (a depth-scale error of
+one camera) stays unseen.
 """
 
 from __future__ import annotations

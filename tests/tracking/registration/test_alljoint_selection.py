@@ -188,3 +188,53 @@ def test_rivals_are_the_candidates_within_one_standard_error_of_the_chosen() -> 
         },
     )
     assert sel.indistinguishable() == ["noisy"]
+
+
+def test_least_squares_twin_is_exact_without_noise_and_respects_sample_weights() -> None:
+    from tracking.registration.alljoint import least_squares_twin
+
+    pairs, _ = _pairs(TRUE, noise_m=0.0, mirrored_share=0.3)
+    twin = least_squares_twin(pairs, np.eye(4), np.eye(4), TRUE, model="full")
+    assert isinstance(twin, np.ndarray)
+    assert np.allclose(twin, TRUE, atol=1e-9)  # the mirrored samples relabelled by the pose
+    none = least_squares_twin(
+        pairs, np.eye(4), np.eye(4), TRUE, model="full", sample_weight=np.zeros(len(pairs))
+    )
+    assert not isinstance(none, np.ndarray) and "at least 30" in none.reason
+
+
+def test_a_systematic_joint_offset_is_beyond_the_bootstrap_and_inside_the_twin_bound() -> None:
+    """b's body model snaps the hands and feet 100 mm off in its own frame in every other half
+    second (a limb placed differently when seen from one side). The robust fit down-weights
+    those joints, a least-squares fit does not: the two poses differ by the same amount in
+    every resample, which the block bootstrap cannot see, so its bound alone misses the
+    least-squares pose; with the twin in the model spread the bound holds it."""
+    from tracking.registration.alljoint import least_squares_twin
+    from tracking.registration.uncertainty import model_spread
+
+    pairs, _ = _pairs(TRUE, n=900, noise_m=0.01, seed=3)
+    ends = [Joint.HandLeft, Joint.HandRight, Joint.FootLeft, Joint.FootRight, Joint.HandTipLeft,
+            Joint.HandTipRight, Joint.ThumbLeft, Joint.ThumbRight, Joint.AnkleLeft]  # fmt: skip
+    b = pairs.b.copy()
+    snapped = (np.arange(len(pairs)) // 15) % 2 == 0
+    b[np.ix_(snapped, ends)] += np.array([0.1, -0.033, 0.05])
+    biased = Pairs(pairs.t_ns, pairs.a, b, pairs.states_a, pairs.states_b)
+    eye = np.eye(4)
+    est = fit_all_joints(biased, eye, eye, TRUE, model="full")[0].b_to_a  # type: ignore[index]
+
+    def fitter(sw: np.ndarray) -> np.ndarray:
+        return fit_all_joints(biased, eye, eye, est, model="full", sample_weight=sw)[0].b_to_a  # type: ignore[index]
+
+    twin = least_squares_twin(biased, eye, eye, est, model="full")
+    assert isinstance(twin, np.ndarray)
+    person_b = np.median(biased.b[:, Joint.Neck], axis=0)
+    gap_deg = _angle(est[:3, :3].T @ twin[:3, :3])
+    gap_mm = float(np.linalg.norm(est[:3, 3] - twin[:3, 3])) * 1000
+    alone = block_bootstrap(biased.t_ns, est, fitter, person_b, seed=0)
+    spread = model_spread(est, {"least_squares": twin}, person_b)
+    both = block_bootstrap(biased.t_ns, est, fitter, person_b, seed=0, model=spread)
+    assert alone is not None and both is not None
+    assert gap_mm > alone.translation_ci95_mm and gap_deg > alone.rotation_ci95_deg
+    assert gap_mm <= both.translation_ci95_mm and gap_deg <= both.rotation_ci95_deg
+    assert both.models == ("least_squares",)
+    assert gap_mm > 10.0 * alone.translation_ci95_mm  # systematic: far beyond the resampling

@@ -37,6 +37,9 @@ def test_default_registration_is_at_the_all_joint_oracle(one_pair: Path, tmp_pat
     assert 20.0 < row["oracle_median_mm"] < 35.0
     assert row["ratio"] <= 1.2 and row["rotation_error_deg"] <= 2.0
     assert row["baseline_error_mm"] <= 50.0 and row["warnings"] == []
+    # The error against the least-squares oracle is within the reported 95 % bounds: the
+    # bounds hold the robust fit's distance to its least-squares twin, not resampling alone.
+    assert row["inside_interval"], row
     assert doc["worst_ratio"] == row["ratio"] and doc["coverage_of_interval"] in (0.0, 1.0)
 
 

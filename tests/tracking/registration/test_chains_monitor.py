@@ -2,6 +2,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 from tests.tracking.registration.synthetic import pose_about, rig
 from tracking.errors import ValidationError
@@ -73,3 +76,53 @@ def test_monitor_stays_quiet_when_nothing_moves_and_validates_input() -> None:
     assert alerts == [] and set(mon.baseline_mm()) == {"a", "b", "c"}
     with pytest.raises(ValidationError):
         MovedCameraMonitor(["a"])
+
+
+@st.composite
+def _rigs(draw: st.DrawFn) -> tuple[dict[str, np.ndarray], list[tuple[str, str]]]:
+    """3-6 sensors at random poses (any rotation) and a connected random set of pairs, each
+    pair in a random order (which one is ``a``)."""
+    n = draw(st.integers(3, 6))
+    seed = draw(st.integers(0, 2**31 - 1))
+    rng = np.random.default_rng(seed)
+    names = [f"s{k}" for k in range(n)]
+    poses = {
+        s: as_transform(Rotation.random(random_state=rng).as_matrix(), rng.uniform(-5, 5, 3))
+        for s in names
+    }
+    edges = set()
+    for k in range(1, n):  # a random spanning tree, then extra links
+        edges.add((names[k], names[int(rng.integers(0, k))]))
+    for _ in range(draw(st.integers(0, n))):
+        i, j = rng.choice(n, 2, replace=False)
+        edges.add((names[i], names[j]))
+    ordered = [(a, b) if rng.random() < 0.5 else (b, a) for a, b in sorted(edges)]
+    return poses, ordered
+
+
+@given(_rigs())
+@settings(max_examples=40, deadline=None)
+def test_chains_and_pose_graph_compose_exact_pairs_into_the_true_poses(
+    rig_: tuple[dict[str, np.ndarray], list[tuple[str, str]]],
+) -> None:
+    """Composition property: with exact pairwise ``b_to_a`` (either order), every sensor's
+    best chain, every alternative simple path and the pose graph give ``cam_to_master`` =
+    ``master^-1 @ cam`` (frames composed in the right order and direction), and the
+    benchmark's scorer reads no error from them."""
+    from tracking.registration.bench import pose_errors
+
+    poses, pairs = rig_
+    master = "s0"
+    graph = PairGraph(list(poses), [exact_edge(a, b, poses, 0.01) for a, b in pairs])
+    chains = cross_validate(graph, master, graph.best_chains(master))
+    graph_poses = optimise(graph, master, chains)
+    for sid, chain in chains.items():
+        truth = invert(poses[master]) @ poses[sid]
+        np.testing.assert_allclose(chain.cam_to_master, truth, atol=1e-9)
+        assert chain.path[0] == sid and chain.path[-1] == master
+        assert chain.spread_mm < 1e-6 and chain.spread_deg < 1e-4
+        for alt in graph.simple_paths(sid, master, 4):
+            np.testing.assert_allclose(alt.cam_to_master, truth, atol=1e-9)
+        np.testing.assert_allclose(graph_poses[sid], truth, atol=1e-6)
+        pos, pitch, yaw = pose_errors(chain.cam_to_master, poses[master], poses[sid])
+        assert pos < 1e-6 and pitch < 1e-6 and yaw < 1e-6
