@@ -25,6 +25,7 @@ import numpy.typing as npt
 from tracking.errors import ValidationError
 
 FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
 Model = Literal["full", "yaw"]
 
 MIN_POINTS: Final[dict[str, int]] = {"full": 3, "yaw": 2}
@@ -153,8 +154,23 @@ def fit(
 
 def _distances(transforms: FloatArray, src: FloatArray, dst: FloatArray) -> FloatArray:
     """``(K, N)`` distances ``|dst - T_k src|``."""
-    moved = np.einsum("kij,nj->kni", transforms[:, :3, :3], src) + transforms[:, None, :3, 3]
-    return np.asarray(np.linalg.norm(moved - dst[None], axis=-1))
+    # A batched matrix product (BLAS), not einsum: the same sums, many times faster for the
+    # RANSAC batch (K hypotheses x N points).
+    moved = src[None] @ np.swapaxes(transforms[:, :3, :3], -1, -2) + transforms[:, None, :3, 3]
+    diff = moved - dst[None]
+    return np.asarray(np.sqrt(np.einsum("kni,kni->kn", diff, diff)))
+
+
+def minimal_samples(rng: np.random.Generator, iterations: int, n: int, k: int) -> IntArray:
+    """``(iterations, k)`` distinct point indices ``< n`` per RANSAC hypothesis: the ``k``
+    points with the smallest of ``n`` uniform random keys, in key order (the first ``k`` of
+    a full sort of the keys; a partition finds them without sorting every row)."""
+    keys = rng.random((iterations, n))
+    if k >= n:
+        return np.asarray(np.argsort(keys, axis=1)[:, :k])
+    part = np.argpartition(keys, k - 1, axis=1)[:, :k]
+    order = np.argsort(np.take_along_axis(keys, part, axis=1), axis=1)
+    return np.asarray(np.take_along_axis(part, order, axis=1))
 
 
 def fit_robust(
@@ -193,7 +209,7 @@ def fit_robust(
         )
     rng = np.random.default_rng(0) if rng is None else rng
     # Minimal samples of distinct points, all solved at once.
-    idx = np.argsort(rng.random((iterations, n)), axis=1)[:, :k]
+    idx = minimal_samples(rng, iterations, n, k)
     ones = np.ones((iterations, k))
     if model == "yaw":
         cand = yaw_batch(s[idx], d[idx], ones, fit_height=fit_height)

@@ -190,3 +190,32 @@ def test_view_bias_fit_refuses_a_walk_without_walking_directions() -> None:
         corr, start, np.ones(90), np.zeros(90, bool), basis, basis, model="yaw", fit_height=False
     )
     assert isinstance(res, FitFailed) and "walking" in res.reason
+
+
+@given(seed=seeds, k=st.integers(1, 5), n=st.integers(9, 200))
+@settings(max_examples=40, deadline=None)
+def test_batched_distances_are_every_hypothesis_applied_to_every_point(
+    seed: int, k: int, n: int
+) -> None:
+    from tracking.registration.rigid import _distances
+
+    rng = np.random.default_rng(seed)
+    transforms = np.stack([random_transform(rng) for _ in range(k)])
+    src, dst = rng.uniform(-2, 2, (n, 3)), rng.uniform(-2, 2, (n, 3))
+    expected = np.stack([np.linalg.norm(apply(t, src) - dst, axis=1) for t in transforms])
+    np.testing.assert_allclose(_distances(transforms, src, dst), expected, atol=1e-12)
+
+
+@given(seed=seeds, k=st.integers(1, 4), n=st.integers(1, 300))
+@settings(max_examples=60, deadline=None)
+def test_ransac_minimal_samples_are_those_of_sorting_the_random_keys(
+    seed: int, k: int, n: int
+) -> None:
+    """The robust fit's minimal samples are the points with the smallest random keys in key
+    order, as a full sort of the keys gives: a seeded fit stays the same however the
+    sampling is computed."""
+    from tracking.registration.rigid import minimal_samples
+
+    got = minimal_samples(np.random.default_rng(seed), 30, n, k)
+    keys = np.random.default_rng(seed).random((30, n))
+    np.testing.assert_array_equal(got, np.argsort(keys, axis=1)[:, :k])
