@@ -161,6 +161,27 @@ def _distances(transforms: FloatArray, src: FloatArray, dst: FloatArray) -> Floa
     return np.asarray(np.sqrt(np.einsum("kni,kni->kn", diff, diff)))
 
 
+def _squared_distances(transforms: FloatArray, src: FloatArray, dst: FloatArray) -> FloatArray:
+    """``(K, N)`` squared distances ``|dst - T_k src|^2`` of many hypotheses, expanded into
+    three matrix products (``|s|^2 + |t - d|^2 + 2 (R s) . (t - d)``, with ``|R s| = |s|``)
+    so that no ``(K, N, 3)`` array is formed: for RANSAC's votes. Rounding is about
+    ``1e-15 |p|^2``, far below any threshold's square."""
+    r, t = transforms[:, :3, :3], transforms[:, :3, 3]
+    outer = (dst[:, :, None] * src[:, None, :]).reshape(len(src), 9)  # d_i s_j
+    rs_d = outer @ r.reshape(len(r), 9).T  # (N, K): (R s) . d
+    rs_t = src @ np.einsum("kji,kj->ik", r, t)  # (N, K): s . (R^T t)
+    t_d = dst @ t.T  # (N, K)
+    sq = (
+        np.einsum("ni,ni->n", src, src)[:, None]
+        + np.einsum("ni,ni->n", dst, dst)[:, None]
+        + np.einsum("ki,ki->k", t, t)[None]
+        - 2.0 * t_d
+        + 2.0 * rs_t
+        - 2.0 * rs_d
+    )
+    return np.asarray(np.maximum(sq, 0.0).T)
+
+
 def minimal_samples(rng: np.random.Generator, iterations: int, n: int, k: int) -> IntArray:
     """``(iterations, k)`` distinct point indices ``< n`` per RANSAC hypothesis: the ``k``
     points with the smallest of ``n`` uniform random keys, in key order (the first ``k`` of
@@ -215,10 +236,9 @@ def fit_robust(
         cand = yaw_batch(s[idx], d[idx], ones, fit_height=fit_height)
     else:
         cand = kabsch_batch(s[idx], d[idx], ones)
-    dist = _distances(cand, s, d)
-    votes = (dist < threshold_m).sum(axis=1)
+    votes = (_squared_distances(cand, s, d) < threshold_m**2).sum(axis=1)
     best = int(np.argmax(votes))
-    inliers = dist[best] < threshold_m
+    inliers = _distances(cand[best][None], s, d)[0] < threshold_m
     if inliers.sum() < max(min_inlier_share * n, k):
         return FitFailed(
             f"only {int(inliers.sum())} of {n} correspondences agree on one pose within "

@@ -204,6 +204,9 @@ def test_batched_distances_are_every_hypothesis_applied_to_every_point(
     src, dst = rng.uniform(-2, 2, (n, 3)), rng.uniform(-2, 2, (n, 3))
     expected = np.stack([np.linalg.norm(apply(t, src) - dst, axis=1) for t in transforms])
     np.testing.assert_allclose(_distances(transforms, src, dst), expected, atol=1e-12)
+    from tracking.registration.rigid import _squared_distances
+
+    np.testing.assert_allclose(_squared_distances(transforms, src, dst), expected**2, atol=1e-12)
 
 
 @given(seed=seeds, k=st.integers(1, 4), n=st.integers(1, 300))
