@@ -162,24 +162,25 @@ def _distances(transforms: FloatArray, src: FloatArray, dst: FloatArray) -> Floa
 
 
 def _squared_distances(transforms: FloatArray, src: FloatArray, dst: FloatArray) -> FloatArray:
-    """``(K, N)`` squared distances ``|dst - T_k src|^2`` of many hypotheses, expanded into
-    three matrix products (``|s|^2 + |t - d|^2 + 2 (R s) . (t - d)``, with ``|R s| = |s|``)
-    so that no ``(K, N, 3)`` array is formed: for RANSAC's votes. Rounding is about
-    ``1e-15 |p|^2``, far below any threshold's square."""
+    """``(K, N)`` squared distances ``|dst - T_k src|^2`` of many hypotheses, expanded as
+    ``|s|^2 + |d|^2 + |t|^2 + 2 s . (R^T t) - 2 d . t - 2 (R s) . d`` (``|R s| = |s|``) into
+    one matrix product of per-point features and per-hypothesis coefficients, so that no
+    ``(K, N, 3)`` array is formed: for RANSAC's votes. Rounding is about ``1e-15 |p|^2``, far
+    below any threshold's square."""
     r, t = transforms[:, :3, :3], transforms[:, :3, 3]
-    outer = (dst[:, :, None] * src[:, None, :]).reshape(len(src), 9)  # d_i s_j
-    rs_d = outer @ r.reshape(len(r), 9).T  # (N, K): (R s) . d
-    rs_t = src @ np.einsum("kji,kj->ik", r, t)  # (N, K): s . (R^T t)
-    t_d = dst @ t.T  # (N, K)
-    sq = (
-        np.einsum("ni,ni->n", src, src)[:, None]
-        + np.einsum("ni,ni->n", dst, dst)[:, None]
-        + np.einsum("ki,ki->k", t, t)[None]
-        - 2.0 * t_d
-        + 2.0 * rs_t
-        - 2.0 * rs_d
-    )
-    return np.asarray(np.maximum(sq, 0.0).T)
+    n, k = len(src), len(transforms)
+    features = np.empty((n, 15))
+    features[:, :9] = (-2.0 * dst[:, :, None] * src[:, None, :]).reshape(n, 9)  # d_i s_j
+    features[:, 9:12] = 2.0 * src
+    features[:, 12:] = -2.0 * dst
+    coef = np.empty((15, k))
+    coef[:9] = r.reshape(k, 9).T
+    coef[9:12] = np.einsum("kji,kj->ik", r, t)  # R^T t
+    coef[12:] = t.T
+    sq = features @ coef
+    sq += (np.einsum("ni,ni->n", src, src) + np.einsum("ni,ni->n", dst, dst))[:, None]
+    sq += np.einsum("ki,ki->k", t, t)[None]
+    return np.asarray(np.maximum(sq, 0.0, out=sq).T)
 
 
 def minimal_samples(rng: np.random.Generator, iterations: int, n: int, k: int) -> IntArray:
