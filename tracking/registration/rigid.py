@@ -25,6 +25,7 @@ import numpy.typing as npt
 from tracking.errors import ValidationError
 
 FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
 Model = Literal["full", "yaw"]
 
 MIN_POINTS: Final[dict[str, int]] = {"full": 3, "yaw": 2}
@@ -153,8 +154,45 @@ def fit(
 
 def _distances(transforms: FloatArray, src: FloatArray, dst: FloatArray) -> FloatArray:
     """``(K, N)`` distances ``|dst - T_k src|``."""
-    moved = np.einsum("kij,nj->kni", transforms[:, :3, :3], src) + transforms[:, None, :3, 3]
-    return np.asarray(np.linalg.norm(moved - dst[None], axis=-1))
+    # A batched matrix product (BLAS), not einsum: the same sums, many times faster for the
+    # RANSAC batch (K hypotheses x N points).
+    moved = src[None] @ np.swapaxes(transforms[:, :3, :3], -1, -2) + transforms[:, None, :3, 3]
+    diff = moved - dst[None]
+    return np.asarray(np.sqrt(np.einsum("kni,kni->kn", diff, diff)))
+
+
+def _squared_distances(transforms: FloatArray, src: FloatArray, dst: FloatArray) -> FloatArray:
+    """``(K, N)`` squared distances ``|dst - T_k src|^2`` of many hypotheses, expanded as
+    ``|s|^2 + |d|^2 + |t|^2 + 2 s . (R^T t) - 2 d . t - 2 (R s) . d`` (``|R s| = |s|``) into
+    one matrix product of per-point features and per-hypothesis coefficients, so that no
+    ``(K, N, 3)`` array is formed: for RANSAC's votes. Rounding is about ``1e-15 |p|^2``, far
+    below any threshold's square."""
+    r, t = transforms[:, :3, :3], transforms[:, :3, 3]
+    n, k = len(src), len(transforms)
+    features = np.empty((n, 15))
+    features[:, :9] = (-2.0 * dst[:, :, None] * src[:, None, :]).reshape(n, 9)  # d_i s_j
+    features[:, 9:12] = 2.0 * src
+    features[:, 12:] = -2.0 * dst
+    coef = np.empty((15, k))
+    coef[:9] = r.reshape(k, 9).T
+    coef[9:12] = np.einsum("kji,kj->ik", r, t)  # R^T t
+    coef[12:] = t.T
+    sq = features @ coef
+    sq += (np.einsum("ni,ni->n", src, src) + np.einsum("ni,ni->n", dst, dst))[:, None]
+    sq += np.einsum("ki,ki->k", t, t)[None]
+    return np.asarray(np.maximum(sq, 0.0, out=sq).T)
+
+
+def minimal_samples(rng: np.random.Generator, iterations: int, n: int, k: int) -> IntArray:
+    """``(iterations, k)`` distinct point indices ``< n`` per RANSAC hypothesis: the ``k``
+    points with the smallest of ``n`` uniform random keys, in key order (the first ``k`` of
+    a full sort of the keys; a partition finds them without sorting every row)."""
+    keys = rng.random((iterations, n))
+    if k >= n:
+        return np.asarray(np.argsort(keys, axis=1)[:, :k])
+    part = np.argpartition(keys, k - 1, axis=1)[:, :k]
+    order = np.argsort(np.take_along_axis(keys, part, axis=1), axis=1)
+    return np.asarray(np.take_along_axis(part, order, axis=1))
 
 
 def fit_robust(
@@ -193,16 +231,15 @@ def fit_robust(
         )
     rng = np.random.default_rng(0) if rng is None else rng
     # Minimal samples of distinct points, all solved at once.
-    idx = np.argsort(rng.random((iterations, n)), axis=1)[:, :k]
+    idx = minimal_samples(rng, iterations, n, k)
     ones = np.ones((iterations, k))
     if model == "yaw":
         cand = yaw_batch(s[idx], d[idx], ones, fit_height=fit_height)
     else:
         cand = kabsch_batch(s[idx], d[idx], ones)
-    dist = _distances(cand, s, d)
-    votes = (dist < threshold_m).sum(axis=1)
+    votes = (_squared_distances(cand, s, d) < threshold_m**2).sum(axis=1)
     best = int(np.argmax(votes))
-    inliers = dist[best] < threshold_m
+    inliers = _distances(cand[best][None], s, d)[0] < threshold_m
     if inliers.sum() < max(min_inlier_share * n, k):
         return FitFailed(
             f"only {int(inliers.sum())} of {n} correspondences agree on one pose within "
