@@ -106,6 +106,7 @@ JS_WORDS: tuple[str, ...] = (
     N_("Load scored (kg)"),
     N_("Force (N)"),
     N_("Connection lost, retrying…"),
+    N_("error {0}"),
     N_("Live, frame {0}."),
     N_("Fusion service not available."),
     N_("Storing and analysing…"),

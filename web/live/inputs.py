@@ -25,13 +25,16 @@ from sqlmodel import Session
 
 from ergonomics.inputs import StationInput, TaskInput
 from web.analysis.engine import held_load_task, task_input
+from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
+from web.i18n.notes import engine_words
 from web.live.recorder import LiveRecording
 from web.stations.models import Station, Task
 
 #: Seconds between two reads of the station while streaming.
 RELOAD_S = 2.0
 #: What the station records do not hold: the engine's default applies.
-NOT_ENTERED = "the wrist bend measured from the hand joints (the wrist is entered)"
+NOT_ENTERED = N_("the wrist bend measured from the hand joints (the wrist is entered)")
 
 
 @dataclass(frozen=True)
@@ -48,15 +51,16 @@ def _value(value: float, provenance: str, note: str) -> dict[str, Any]:
 
 def live_inputs(station: Station | None, open_task: str | None, source: str) -> LiveInputs:
     """The scoring input for ``station`` with ``open_task`` running (see the module doc);
-    ``source`` says where the station came from (``recording`` or ``selected``)."""
+    ``source`` says where the station came from (``recording`` or ``selected``). The notes
+    are in the language of the stream's user (``web.i18n``)."""
     if station is None:
         view = {
             "station": None,
             "source": None,
             "task": None,
-            "load_kg": _value(0.0, "default", "no station selected: the engine's default"),
-            "force_n": _value(0.0, "default", "no station selected"),
-            "defaults": NOT_ENTERED,
+            "load_kg": _value(0.0, "default", _("no station selected: the engine's default")),
+            "force_n": _value(0.0, "default", _("no station selected")),
+            "defaults": _(NOT_ENTERED),
         }
         return LiveInputs(None, view)
     tasks: list[Task] = list(station.tasks)
@@ -64,24 +68,30 @@ def live_inputs(station: Station | None, open_task: str | None, source: str) -> 
     task: Task | None
     if open_task is not None:
         task = by_name.get(open_task)
-        why = f"open task {open_task!r}" if task else f"open task {open_task!r} is not a task here"
+        why = (
+            _("open task '%(task)s'") if task else _("open task '%(task)s' is not a task here")
+        ) % {"task": open_task}
     else:
         task = held_load_task(tasks)
-        why = "no task open: the load held while working (heaviest of at most 3 kg)"
+        why = _("no task open: the load held while working (heaviest of at most 3 kg)")
     if task is None:
-        load = _value(0.0, "default", f"{why}: the engine's default")
+        load = _value(0.0, "default", _("%(why)s: the engine's default") % {"why": why})
         force = _value(0.0, "default", why)
         defaults = TaskInput()
     else:
-        where = f"task {task.name!r} of {station.name}"
+        where = _("task '%(task)s' of %(station)s") % {"task": task.name, "station": station.name}
         defaults = task_input(task)
         scored = defaults.scored_load()
         if scored.provenance == "derived":
-            load = _value(round(scored.value, 2), "derived", f"{where} ({why}): {scored.note}")
-            use = "scored as the load (force / g)"
+            load = _value(
+                round(scored.value, 2), "derived", f"{where} ({why}): {engine_words(scored.note)}"
+            )
+            use = _("scored as the load (force / g)")
         else:
             load = _value(task.load_kg, "entered", f"{where} ({why})")
-            use = f"scored with the load as max(load, force / g): the load ({task.load_kg:g} kg)"
+            use = _("scored with the load as max(load, force / g): the load (%(load)s kg)") % {
+                "load": f"{task.load_kg:g}"
+            }
         force = _value(task.force_n, "entered", f"{where}; {use}")
     view = {
         "station": {"id": station.id, "name": station.name, "version": station.version},
@@ -89,7 +99,7 @@ def live_inputs(station: Station | None, open_task: str | None, source: str) -> 
         "task": task.name if task else None,
         "load_kg": load,
         "force_n": force,
-        "defaults": NOT_ENTERED,
+        "defaults": _(NOT_ENTERED),
     }
     return LiveInputs(StationInput(name=station.name, defaults=defaults), view)
 

@@ -21,6 +21,7 @@ from tracking.body import SensorFrame
 from tracking.services import frame_from_json
 from tracking.services.keys import auth_header
 from web.errors import Conflict
+from web.i18n.catalog import gettext as _
 
 
 class FusionRefused(Conflict):
@@ -79,32 +80,36 @@ class HttpFusionLink:
             response = self._client.request(method, path, **kwargs)
         except httpx.HTTPError as exc:
             raise FusionUnavailable(
-                f"the fusion service at {self.url} is not reachable ({type(exc).__name__}: {exc})"
+                _("the fusion service at %(url)s is not reachable (%(error)s)")
+                % {"url": self.url, "error": f"{type(exc).__name__}: {exc}"}
             ) from None
         if response.status_code == 401:
             which = (
-                "refused the token"
+                _(
+                    "the fusion service at %(url)s refused the token: set "
+                    "ERGOTRACK_FUSION_TOKEN_FILE (or ERGOTRACK_FUSION_TOKEN) to its token"
+                )
                 if self._client.headers.get("authorization")
-                else ("needs a token")
+                else _(
+                    "the fusion service at %(url)s needs a token: set "
+                    "ERGOTRACK_FUSION_TOKEN_FILE (or ERGOTRACK_FUSION_TOKEN) to its token"
+                )
             )
-            raise FusionRefused(
-                f"the fusion service at {self.url} {which}: set ERGOTRACK_FUSION_TOKEN_FILE "
-                "(or ERGOTRACK_FUSION_TOKEN) to its token"
-            )
+            raise FusionRefused(which % {"url": self.url})
         if response.status_code >= 400:
             try:
                 detail = response.json().get("detail", response.text)
             except ValueError:
                 detail = response.text
-            raise FusionRefused(f"the fusion service refused: {detail}")
+            raise FusionRefused(_("the fusion service refused: %(detail)s") % {"detail": detail})
         if response.status_code == 304 or not response.content:
             return None  # nothing new (a 304, or an empty answer): not an error
         try:
             return response.json()
         except ValueError:
             raise FusionRefused(
-                f"the fusion service answered {path} with something that is not JSON "
-                f"({response.content[:60]!r})"
+                _("the fusion service answered %(path)s with something that is not JSON (%(body)s)")
+                % {"path": path, "body": repr(response.content[:60])}
             ) from None
 
     def status(self) -> dict[str, Any]:

@@ -95,7 +95,7 @@
     const r = await fetch(path, { method: "POST", headers: { "content-type": "application/json", "x-csrf-token": csrf },
       body: JSON.stringify(body || {}) });
     const data = await r.json();
-    if (!r.ok) { $("rec-result").textContent = data.error || ("error " + r.status); return null; }
+    if (!r.ok) { $("rec-result").textContent = data.error || say("error {0}", r.status); return null; }
     $("rec-result").textContent = "";
     return data;
   }

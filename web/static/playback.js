@@ -45,7 +45,7 @@
   async function fetchFrames(query) {
     const r = await fetch(root.dataset.frames + "?" + query, { headers: { accept: "application/json" } });
     const body = await r.json();
-    if (!r.ok) throw new Error(body.error || ("error " + r.status));
+    if (!r.ok) throw new Error(body.error || say("error {0}", r.status));
     return body;
   }
 
