@@ -17,6 +17,7 @@ from web.errors import Conflict, Invalid
 from web.forms import FormInvalid
 from web.i18n import catalog
 from web.i18n.models import UserLanguage
+from web.i18n.notes import field_note, stored_words
 from web.method_names import (
     ANGLE_WORDS,
     item_words,
@@ -40,6 +41,8 @@ def make_templates(directory: Path) -> Jinja2Templates:
     env.filters["value_words"] = value_words
     env.filters["skeleton_words"] = skeleton_words
     env.filters["vertical_words"] = vertical_words
+    env.filters["field_note"] = field_note
+    env.filters["engine_words"] = stored_words
     env.globals["angle_words"] = ANGLE_WORDS
     catalog.install(env)
     return templates

@@ -193,7 +193,8 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             rula = row(page, "rula.score")
             rula_value = rula.locator("input").input_value()
             rula_note = rula.locator("td").last.inner_text()
-            assert _("derived") in rula_note and "peak at" in rula_note
+            assert _("derived") in rula_note
+            assert ("Spitze bei" if language == "de" else "peak at") in rula_note, rula_note
 
             # Nonsense is refused beside its field, and nothing is saved.
             page.fill("#field-reba\\.score", "-3")
@@ -217,7 +218,8 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             page.wait_for_url(sheet_url)
             rwl = row(page, "niosh.rwl_kg")
             assert rwl.locator("input").input_value() == "11.5"
-            assert "entered by Demo ergonomics expert" in rwl.inner_text()
+            by = _("entered by %(name)s") % {"name": "Demo ergonomics expert"}
+            assert by in rwl.inner_text(), rwl.inner_text()
             assert rula.locator("input").input_value() == rula_value
             assert rula.locator("td").last.inner_text() == rula_note  # untouched: as it was
 

@@ -20,6 +20,8 @@ from web.assessments.values import NotAccepted, parse_entered
 from web.auth.models import User
 from web.db import utcnow
 from web.errors import Conflict, Invalid
+from web.i18n.catalog import N_
+from web.i18n.notes import english, msg
 from web.sessions.models import RecordingSession
 from web.stations.models import Station
 from web.stations.service import station_heading
@@ -129,15 +131,20 @@ def entered_value(value: Any, before: dict[str, Any], user: User, at: str) -> di
     had computed (the first value that was not entered), so the sheet can show both."""
     name = user.full_name or user.username
     was = before.get("was") if before.get("provenance") == "entered" else before
+    said = N_("entered by %(name)s") if value is not None else N_("cleared by %(name)s")
+    note = msg(said, name=name)
     out: dict[str, Any] = {
         "value": value,
         "provenance": "entered",
-        "note": f"entered by {name}" if value is not None else f"cleared by {name}",
+        "note": english(note),
+        "note_msg": note,
         "by": user.username,
         "at": at,
     }
     if was and was.get("value") is not None:
         out["was"] = {k: was.get(k) for k in ("value", "provenance", "note")}
+        if was.get("note_msg"):
+            out["was"]["note_msg"] = was["note_msg"]
     return out
 
 

@@ -24,6 +24,7 @@ from ergonomics.inputs import FROM_FORCE
 from web.assessments import worksheets as ws
 from web.assessments.values import Accepts
 from web.i18n.catalog import N_
+from web.i18n.notes import Note, engine, english, join, msg, word
 from web.sessions.models import RecordingSession
 from web.stations.expert_inputs import TASK_FLAGS
 from web.stations.models import Station, Task
@@ -186,7 +187,11 @@ FIELDS: dict[str, SheetField] = {f.key: f for s in SECTIONS for f in s.fields}
 EDITABLE: frozenset[str] = frozenset(k for k, f in FIELDS.items() if f.editable)
 
 
-def sourced(value: Any, provenance: Provenance, note: str = "") -> dict[str, Any]:
+def sourced(value: Any, provenance: Provenance, note: Note = "") -> dict[str, Any]:
+    """A field: its value, provenance and note (a structured note is kept beside its English
+    text, ``web.i18n.notes``, so each reader gets it in their language)."""
+    if isinstance(note, dict):
+        return {"value": value, "provenance": provenance, "note": english(note), "note_msg": note}
     return {"value": value, "provenance": provenance, "note": note}
 
 
@@ -217,10 +222,10 @@ def initial_fields(
 ) -> dict[str, dict[str, Any]]:
     """The sheet's fields as first filled from the records and the session's analysis result
     (``SessionAnalysis.result``; ``None``: not analysed)."""
-    fields = {key: sourced(None, "missing", "not analysed yet") for key in EDITABLE}
+    fields = {key: sourced(None, "missing", N_("not analysed yet")) for key in EDITABLE}
     if analysis is not None:
         fields |= analysis_fields(analysis)
-    station_note, worker_note = "station record", "worker record"
+    station_note, worker_note = N_("station record"), N_("worker record")
     fields |= {
         "station.plant": sourced(station.plant, "entered", station_note),
         "station.line": sourced(station.line, "entered", station_note),
@@ -233,7 +238,7 @@ def initial_fields(
         "worker.sex": sourced(worker.sex, "entered", worker_note),
         "worker.anthropometry": _anthropometry(worker),
         "session.file": sourced(
-            row.original_filename, "measured", f"sha256 {row.file_sha256[:12]}"
+            row.original_filename, "measured", msg("sha256 %(hash)s", hash=row.file_sha256[:12])
         ),
         "session.duration_s": sourced(round(row.duration_s, 2), "measured"),
         "session.sensors": sourced(row.n_sensors, "measured"),
@@ -247,7 +252,7 @@ def _anthropometry(worker: Worker) -> dict[str, Any]:
     body = body_of(worker)
     if body is None:
         return sourced(
-            "not entered", "default", "worker record: the reach check uses the population only"
+            "not entered", "default", N_("worker record: the reach check uses the population only")
         )
     dims = ", ".join(
         f"{name} {round(getattr(body, d) * 1000)}"
@@ -258,7 +263,11 @@ def _anthropometry(worker: Worker) -> dict[str, Any]:
         )
     )
     pop = POPULATIONS[(worker.anthropometry or {})["population"]]
-    return sourced(f"{describe(worker)}: {dims} mm", "entered", f"worker record; {pop.source}")
+    return sourced(
+        f"{describe(worker)}: {dims} mm",
+        "entered",
+        msg(N_("worker record; %(source)s"), source=pop.source),
+    )
 
 
 def with_verdicts(fields: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
@@ -273,24 +282,35 @@ def with_verdicts(fields: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]
 
 #: The methods' items in words (the engine's part names are code).
 PART_WORDS = {
-    "upper_arm": "upper arm",
-    "lower_arm": "lower arm",
-    "wrist_twist": "wrist twist",
-    "muscle_use": "muscle use",
-    "force_load": "force/load",
+    "upper_arm": N_("upper arm"),
+    "lower_arm": N_("lower arm"),
+    "wrist_twist": N_("wrist twist"),
+    "muscle_use": N_("muscle use"),
+    "force_load": N_("force/load"),
+    "wrist": N_("wrist"),
+    "neck": N_("neck"),
+    "trunk": N_("trunk"),
+    "legs": N_("legs"),
+    "load": N_("load"),
+    "coupling": N_("coupling"),
+    "activity": N_("activity"),
 }
 
 
-def _entered_parts(result: dict[str, Any], method: str) -> str:
+def _entered_parts(result: dict[str, Any], method: str) -> Note:
     """Which items are not read from the skeleton (entered at the station or assumed), in
     words; each item's line above says which."""
     parts = result.get("provenance", {}).get(method, {})
-    names = [
-        PART_WORDS.get(k, k) + (f" ({FROM_FORCE})" if FROM_FORCE in str(v) else "")
+    names: list[Note] = [
+        msg(N_("%(part)s (%(why)s)"), part=word(PART_WORDS.get(k, k)), why=word(FROM_FORCE))
+        if FROM_FORCE in str(v)
+        else PART_WORDS.get(k, k)
         for k, v in parts.items()
         if str(v).startswith("entered")
     ]
-    return f"; entered or assumed: {', '.join(names)}" if names else ""
+    if not names:
+        return ""
+    return msg(N_("; entered or assumed: %(parts)s"), parts=join(*names, sep=", "))
 
 
 def _rated(result: dict[str, Any], method: str) -> tuple[float, dict[str, Any], str] | None:
@@ -308,23 +328,41 @@ def _posture_score(result: dict[str, Any], method: str) -> dict[str, Any]:
     """The highest score within the worst level held ≥ 4 s, over all task windows."""
     best = _rated(result, method)
     if best is None:
-        return sourced(None, "missing", f"{method.upper()}: no level held long enough to rate")
+        return sourced(
+            None,
+            "missing",
+            msg(N_("%(method)s: no level held long enough to rate"), method=method.upper()),
+        )
     score, w, task = best
     value: Any = int(score) if float(score).is_integer() else round(score, 1)
-    note = (
-        f"peak at {w['key_time_s']:.1f} s within action level ≥ {w['level']:g} held "
-        f"{w['start_s']:.1f}–{w['end_s']:.1f} s ({task}){_entered_parts(result, method)}"
+    note = msg(
+        N_(
+            "peak at %(t)s s within action level ≥ %(level)s held %(start)s–%(end)s s "
+            "(%(task)s)%(entered)s"
+        ),
+        t=f"{w['key_time_s']:.1f}",
+        level=f"{w['level']:g}",
+        start=f"{w['start_s']:.1f}",
+        end=f"{w['end_s']:.1f}",
+        task=task_words(task),
+        entered=_entered_parts(result, method),
     )
     return sourced(value, "derived", note)
+
+
+def task_words(name: str) -> Note:
+    """A task's name; the engine's own name for an unmarked recording in words."""
+    return word(N_("whole recording")) if name == "whole recording" else name
 
 
 def _from_engine(item: dict[str, Any] | None, what: str) -> dict[str, Any]:
     """An engine ``Sourced`` value as a sheet field; an entered default says so."""
     if not item:
-        return sourced(None, "missing", f"{what}: not computed")
+        return sourced(None, "missing", msg(N_("%(what)s: not computed"), what=word(what)))
     note, provenance = item.get("note", ""), item["provenance"]
     if is_default(item):
-        provenance, note = "default", "not entered at the station: the method's default, to check"
+        provenance = "default"
+        note = N_("not entered at the station: the method's default, to check")
     value = item.get("value")
     return sourced(round(value, 1) if isinstance(value, float) else value, provenance, note)
 
@@ -343,21 +381,33 @@ def _niosh(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
     lifts = result.get("lifts") or []
     rated = [x for x in lifts if x.get("rnle") is not None]
     if not rated:
-        why = "; ".join(f"{x['name']}: {x.get('note') or 'not rated'}" for x in lifts)
-        note = why or "no task heavier than 3 kg at the station"
+        why = join(
+            *(
+                msg(
+                    N_("%(task)s: %(why)s"),
+                    task=x["name"],
+                    why=engine(x.get("note") or "not rated"),
+                )
+                for x in lifts
+            )
+        )
+        note: Note = why if lifts else N_("no task heavier than 3 kg at the station")
         return {k: sourced(None, "missing", note) for k in ("niosh.rwl_kg", "niosh.lifting_index")}
     worst = max(rated, key=lambda x: x["rnle"].get("li") or float("inf"))
     rnle, freq = worst["rnle"], worst["frequency_per_min"]
-    note = (
-        f"{worst['name']}: {len(worst['events'])} lift(s) found, "
-        f"{freq['value']:.2f}/min ({freq['provenance']})"
+    note = msg(
+        N_("%(task)s: %(n)s lift(s) found, %(freq)s/min (%(provenance)s)"),
+        task=worst["name"],
+        n=str(len(worst["events"])),
+        freq=f"{freq['value']:.2f}",
+        provenance=word(freq["provenance"]),
     )
     out = {
         "niosh.rwl_kg": sourced(round(rnle["rwl"], 1), "derived", note),
         "niosh.lifting_index": sourced(
             None if rnle.get("li") is None else round(rnle["li"], 2),
             "derived",
-            note if rnle.get("li") is not None else f"{note}; RWL 0: outside the equation",
+            note if rnle.get("li") is not None else join(note, N_("RWL 0: outside the equation")),
         ),
     }
     composite = result.get("composite_lifting_index")
@@ -365,7 +415,7 @@ def _niosh(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
         out["niosh.lifting_index"] = sourced(
             round(composite["cli"], 2),
             "derived",
-            f"composite LI of {len(composite['tasks'])} lifts",
+            msg(N_("composite LI of %(n)s lifts"), n=str(len(composite["tasks"]))),
         )
     return out
 
@@ -375,41 +425,71 @@ def _reach(result: dict[str, Any]) -> dict[str, Any]:
     and when, and how long a hand was within the tolerance (in all and the longest stretch)."""
     checks = result.get("reach") or []
     if not checks:
-        return sourced(None, "missing", "no target points at the station")
+        return sourced(None, "missing", N_("no target points at the station"))
     times = {t["target"]: t for t in result.get("reach_times") or []}
     reached = sum(1 for r in checks if r["reached"])
-    lines = []
+    lines: list[Note] = []
     for r in checks:
         t = times.get(r["target"])
-        tol = f" (tolerance {t['tolerance_m'] * 1000:.0f} mm)" if t else ""
-        line = (
-            f"{r['target']}: {'reached' if r['reached'] else 'not reached'}{tol}, closest "
-            f"{r['closest_m'] * 1000:.0f} mm ({r['hand']} hand, {r['time_s']:.1f} s)"
-        )
+        parts: list[Note] = [
+            msg(
+                N_("%(target)s: %(verdict)s%(tolerance)s"),
+                target=r["target"],
+                verdict=word(N_("reached") if r["reached"] else N_("not reached")),
+                tolerance=msg(N_(" (tolerance %(mm)s mm)"), mm=f"{t['tolerance_m'] * 1000:.0f}")
+                if t
+                else "",
+            ),
+            msg(
+                N_("closest %(mm)s mm (%(hand)s hand, %(t)s s)"),
+                mm=f"{r['closest_m'] * 1000:.0f}",
+                hand=word(str(r["hand"])),
+                t=f"{r['time_s']:.1f}",
+            ),
+        ]
         if t and t["within_s"] > 0:
-            line += (
-                f", within the tolerance {t['within_s']:.1f} s in all, longest "
-                f"{t['longest_s']:.1f} s from {t['longest_from_s']:.1f} s"
+            parts.append(
+                msg(
+                    N_("within the tolerance %(s)s s in all, longest %(long)s s from %(from)s s"),
+                    s=f"{t['within_s']:.1f}",
+                    long=f"{t['longest_s']:.1f}",
+                    **{"from": f"{t['longest_from_s']:.1f}"},
+                )
             )
         elif t:
-            line += ", never within the tolerance"
+            parts.append(N_("never within the tolerance"))
         missed = [p["label"] for p in r["population"] if not p["reached"]]
         if missed:
-            line += f", not reached by {', '.join(missed)}"
-        lines.append(line)
+            parts.append(msg(N_("not reached by %(bodies)s"), bodies=", ".join(missed)))
+        lines.append(join(*parts, sep=", "))
     names = {r.get("population_name") for r in checks} - {None}
     if names:
-        lines.append(f"bodies: {', '.join(sorted(names))} ({checks[0].get('source', '')})")
-    return sourced(f"{reached} of {len(checks)}", "derived", "; ".join(lines))
+        lines.append(
+            msg(
+                N_("bodies: %(names)s (%(source)s)"),
+                names=", ".join(sorted(str(n) for n in names)),
+                source=checks[0].get("source", ""),
+            )
+        )
+    return sourced(
+        f"{reached} of {len(checks)}",
+        "derived",
+        join(*lines),
+    )
 
 
-def _defaults_in(e: dict[str, Any]) -> str:
+def _defaults_in(e: dict[str, Any]) -> Note:
     names = [
         label
-        for key, label in (("forces", "action forces"), ("loads", "load handling"))
+        for key, label in (("forces", N_("action forces")), ("loads", N_("load handling")))
         if e.get(key) and is_default(e[key])
     ]
-    return f"; includes defaults for {', '.join(names)} (not entered: to check)" if names else ""
+    if not names:
+        return ""
+    return msg(
+        N_("; includes defaults for %(items)s (not entered: to check)"),
+        items=join(*names, sep=", "),
+    )
 
 
 def analysis_fields(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -429,23 +509,39 @@ def analysis_fields(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
     }
     e = result.get("eaws")
     if e:
-        lines = ", ".join(
-            f"{ln['name']} {ln['seconds_per_min']:.0f} s/min: {ln['points']:g}"
+        lines = [
+            msg(
+                N_("%(line)s %(s)s s/min: %(points)s"),
+                line=engine(str(ln["name"])),
+                s=f"{ln['seconds_per_min']:.0f}",
+                points=f"{ln['points']:g}",
+            )
             for ln in e["postures"]["lines"]
             if ln["points"]
-        )
+        ]
         fields |= {
             "eaws.posture_points": sourced(
-                round(e["postures"]["total"], 1), "derived", lines or "no posture line scores"
+                round(e["postures"]["total"], 1),
+                "derived",
+                join(*lines, sep=", ") if lines else N_("no posture line scores"),
             ),
-            "eaws.force_points": _from_engine(e.get("forces"), "action forces"),
-            "eaws.load_points": _from_engine(e.get("loads"), "load handling"),
+            "eaws.force_points": _from_engine(e.get("forces"), N_("action forces")),
+            "eaws.load_points": _from_engine(e.get("loads"), N_("load handling")),
             "eaws.total_points": sourced(
                 round(e["overall"], 1),
                 "derived",
-                f"whole body {e['whole_body']:.1f}, upper limbs {e['upper_limbs']['value']:.1f}: "
-                f"{e['colour']}{_defaults_in(e)}",
+                msg(
+                    N_("whole body %(whole)s, upper limbs %(upper)s: %(colour)s%(defaults)s"),
+                    whole=f"{e['whole_body']:.1f}",
+                    upper=f"{e['upper_limbs']['value']:.1f}",
+                    colour=word(str(e["colour"])),
+                    defaults=_defaults_in(e),
+                ),
             ),
-            "expert.rating": sourced(None, "missing", f"EAWS traffic light: {e['colour']}"),
+            "expert.rating": sourced(
+                None,
+                "missing",
+                msg(N_("EAWS traffic light: %(colour)s"), colour=word(str(e["colour"]))),
+            ),
         }
     return fields

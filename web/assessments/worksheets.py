@@ -28,6 +28,7 @@ from typing import Any
 
 from ergonomics.methods import owas, reba, rula
 from web.i18n.catalog import N_
+from web.i18n.notes import Note, engine, english, join, msg, word
 
 
 @dataclass(frozen=True)
@@ -115,17 +116,23 @@ OWAS_COLOUR = {1: "green", 2: "yellow", 3: "orange", 4: "red"}
 
 #: Which measured angle explains each body-part item (field, per side, words).
 ANGLES: dict[str, tuple[str, bool, str]] = {
-    "upper_arm": ("upper_arm_flexion_deg", True, "upper arm flexion"),
-    "lower_arm": ("elbow_flexion_deg", True, "elbow flexion"),
-    "neck": ("neck_flexion_deg", False, "neck flexion"),
-    "trunk": ("trunk_flexion_deg", False, "trunk flexion"),
-    "back": ("trunk_inclination_deg", False, "trunk inclination"),
+    "upper_arm": ("upper_arm_flexion_deg", True, N_("upper arm flexion")),
+    "lower_arm": ("elbow_flexion_deg", True, N_("elbow flexion")),
+    "neck": ("neck_flexion_deg", False, N_("neck flexion")),
+    "trunk": ("trunk_flexion_deg", False, N_("trunk flexion")),
+    "back": ("trunk_inclination_deg", False, N_("trunk inclination")),
 }
-SIDES = ("left", "right")
+SIDES = (N_("left"), N_("right"))
 
 
-def sourced(value: Any, provenance: str, note: str = "", colour: str = "") -> dict[str, Any]:
-    out = {"value": value, "provenance": provenance, "note": note}
+def sourced(value: Any, provenance: str, note: Note = "", colour: str = "") -> dict[str, Any]:
+    """A worksheet line; a structured note is kept beside its English text
+    (``web.i18n.notes``)."""
+    out: dict[str, Any] = {"value": value, "provenance": provenance}
+    if isinstance(note, dict):
+        out |= {"note": english(note), "note_msg": note}
+    else:
+        out["note"] = note
     return out | ({"colour": colour} if colour else {})
 
 
@@ -146,62 +153,73 @@ def _part_source(
     ws: dict[str, Any],
     result: dict[str, Any],
     entered: set[str],
-) -> tuple[str, str]:
+) -> tuple[str, Note]:
     """``(provenance, note)`` of one body-part item at the rated frame."""
-    parts, where = ws["parts"], f"frame {ws['frame']} at {ws['t_s']:.1f} s"
+    parts = ws["parts"]
+    where = msg(N_("frame %(frame)s at %(t)s s"), frame=str(ws["frame"]), t=f"{ws['t_s']:.1f}")
     side = int(parts.get("side") or 0)
     if part in ANGLES:
         field, per_side, words = ANGLES[part]
         angle = ws["angles"].get(field)
         if per_side and isinstance(angle, list):
             angle = angle[side]
-        which = f" ({SIDES[side]}, the worse side)" if per_side else ""
+        which = msg(N_(" (%(side)s, the worse side)"), side=word(SIDES[side])) if per_side else ""
         if angle is None:
-            return "missing", f"{words} not tracked at {where}"
-        return "measured", f"{words} {angle:.0f}°{which}, {where}"
+            return "missing", msg(
+                N_("%(angle)s not tracked at %(where)s"), angle=word(words), where=where
+            )
+        return "measured", msg(
+            N_("%(angle)s %(deg)s°%(side)s, %(where)s"),
+            angle=word(words),
+            deg=f"{angle:.0f}",
+            side=which,
+            where=where,
+        )
     if part == "wrist":
         if parts.get("wrist_entered"):
             if "wrist_bend_deg" in entered:
-                return "entered", "wrist bend entered at the station"
-            return "default", "neutral wrist assumed (Kinect v2 cannot measure the wrist)"
-        return "measured", f"wrist bend measured (low confidence), {where}"
+                return "entered", N_("wrist bend entered at the station")
+            return "default", N_("neutral wrist assumed (Kinect v2 cannot measure the wrist)")
+        return "measured", msg(N_("wrist bend measured (low confidence), %(where)s"), where=where)
     if part == "wrist_twist":
         if "wrist_twist_end_of_range" in entered:
-            return "entered", "wrist twist entered at the station"
-        return "default", "mid-range twist assumed (Kinect v2 cannot see wrist twist)"
+            return "entered", N_("wrist twist entered at the station")
+        return "default", N_("mid-range twist assumed (Kinect v2 cannot see wrist twist)")
     if part == "legs":
         if parts.get("legs_entered"):
-            return "default", f"legs not tracked at {where}: balanced, straight assumed"
-        return "derived", "from ankle heights and knee angles"
+            return "default", msg(
+                N_("legs not tracked at %(where)s: balanced, straight assumed"), where=where
+            )
+        return "derived", N_("from ankle heights and knee angles")
     if part in ("force_load", "load"):
         text = (result.get("provenance") or {}).get(method, {}).get(part, "")
         if "derived from entered force" in text:
-            return "derived", "from the entered force (N / g)"
+            return "derived", N_("from the entered force (N / g)")
         if "load_kg" in entered:
-            return "entered", "load entered at the station"
-        return "default", "no load entered at the station: 0 kg assumed"
+            return "entered", N_("load entered at the station")
+        return "default", N_("no load entered at the station: 0 kg assumed")
     if part == "coupling":
         if "coupling" in entered:
-            return "entered", "coupling entered at the station"
-        return "default", "good coupling assumed (not entered)"
+            return "entered", N_("coupling entered at the station")
+        return "default", N_("good coupling assumed (not entered)")
     if part in ("muscle_use", "activity"):
         if "muscle_use" in entered:
-            return "entered", "muscle use entered at the station"
-        return "derived", "from the motion: held > 1 min or repeated ≥ 4/min"
+            return "entered", N_("muscle use entered at the station")
+        return "derived", N_("from the motion: held > 1 min or repeated ≥ 4/min")
     if part in ("arms", "load"):
-        return "derived", "from wrist heights" if part == "arms" else "from the scored load"
+        return "derived", N_("from wrist heights") if part == "arms" else N_("from the scored load")
     tables = {
-        "posture_a": "RULA Table A (upper arm, lower arm, wrist, twist)",
-        "posture_b": "RULA Table B (neck, trunk, legs)",
-        "score_c": "score A + muscle use + force/load",
-        "score_d": "score B + muscle use + force/load",
-        "table_a": "REBA Table A (trunk, neck, legs)",
-        "table_b": "REBA Table B (upper arm, lower arm, wrist)",
-        "score_a": "Table A + load/force",
-        "score_b": "Table B + coupling",
-        "table_c": "REBA Table C (score A, score B)",
+        "posture_a": N_("RULA Table A (upper arm, lower arm, wrist, twist)"),
+        "posture_b": N_("RULA Table B (neck, trunk, legs)"),
+        "score_c": N_("score A + muscle use + force/load"),
+        "score_d": N_("score B + muscle use + force/load"),
+        "table_a": N_("REBA Table A (trunk, neck, legs)"),
+        "table_b": N_("REBA Table B (upper arm, lower arm, wrist)"),
+        "score_a": N_("Table A + load/force"),
+        "score_b": N_("Table B + coupling"),
+        "table_c": N_("REBA Table C (score A, score B)"),
     }
-    return "derived", tables.get(part, "derived from measured angles")
+    return "derived", tables.get(part, N_("derived from measured angles"))
 
 
 def _rated_frame(result: dict[str, Any], method: str, key_frame: int | None) -> dict[str, Any]:
@@ -219,7 +237,7 @@ def posture_items(
     items = {"rula": RULA_ITEMS, "reba": REBA_ITEMS, "owas": OWAS_ITEMS}[method]
     ws = _rated_frame(result, method, rated.get("key_frame") if rated else None)
     if not ws:
-        why = "no posture rated (nothing held long enough)" if not rated else "not analysed"
+        why = N_("no posture rated (nothing held long enough)") if not rated else N_("not analysed")
         return {i.key: sourced(None, "missing", why) for i in items}
     entered = _task_entered(result, str((rated or {}).get("task", "")))
     out: dict[str, dict[str, Any]] = {}
@@ -227,14 +245,14 @@ def posture_items(
         if not i.part:
             continue
         if i.part == "@score":
-            out[i.key] = sourced(_int(ws["score"]), "derived", "RULA Table C")
+            out[i.key] = sourced(_int(ws["score"]), "derived", N_("RULA Table C"))
             continue
         provenance, note = _part_source(method, i.part, ws, result, entered)
         out[i.key] = sourced(_int(ws["parts"].get(i.part)), provenance, note)
     if method == "owas":
         codes = [ws["parts"].get(p) for p in ("back", "arms", "legs", "load")]
         code = "".join(str(int(c)) for c in codes) if None not in codes else None
-        out["owas.code"] = sourced(code, "derived", "back, arms, legs, load")
+        out["owas.code"] = sourced(code, "derived", N_("back, arms, legs, load"))
     return out
 
 
@@ -247,12 +265,15 @@ def level_items(fields: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
         f = fields.get(key) or {}
         value = f.get("value")
         if value is None:
-            out[name] = sourced(None, "missing", "no score")
+            out[name] = sourced(None, "missing", N_("no score"))
             return
         text, colour = fn(float(value))
-        out[name] = sourced(
-            text, "derived", f"from the score {value} ({f.get('provenance', '')})", colour
+        note = msg(
+            N_("from the score %(score)s (%(provenance)s)"),
+            score=str(value),
+            provenance=word(str(f.get("provenance", ""))),
         )
+        out[name] = sourced(text, "derived", note, colour)
 
     def rula_level(s: float) -> tuple[str, str]:
         lv = int(rula.action_level(s))
@@ -295,7 +316,7 @@ def niosh_items(worst: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
     """H, V, D, A, F, C and the multipliers of the lift the sheet rates."""
     keys = [i.key for i in NIOSH_ITEMS if i.key != "niosh.li_level"]
     if not worst or not worst.get("lift") or not worst.get("rnle"):
-        return {k: sourced(None, "missing", "no lift rated") for k in keys}
+        return {k: sourced(None, "missing", N_("no lift rated")) for k in keys}
     lift, rnle, geo = worst["lift"], worst["rnle"], worst.get("geometry") or {}
     m = rnle["origin"]
 
@@ -303,36 +324,42 @@ def niosh_items(worst: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
         g = geo.get(name) or {}
         prov = g.get("provenance", "derived")
         return prov, (
-            "from the hand trajectory at the origin"
+            N_("from the hand trajectory at the origin")
             if prov == "measured"
-            else "entered with the task on the station form"
+            else N_("entered with the task on the station form")
         )
 
     freq = worst.get("frequency_per_min") or {}
     fprov = "default" if freq.get("note") == "default" else freq.get("provenance", "derived")
     out = {
         "niosh.lift": sourced(
-            worst["name"], "entered", f"station task; {len(worst.get('events', []))} lift(s) found"
+            worst["name"],
+            "entered",
+            msg(N_("station task; %(n)s lift(s) found"), n=str(len(worst.get("events", [])))),
         ),
         "niosh.h_cm": sourced(round(lift["h_origin"], 1), *geo_src("h_origin_cm")),
         "niosh.v_cm": sourced(round(lift["v_origin"], 1), *geo_src("v_origin_cm")),
         "niosh.d_cm": sourced(
             round(abs(lift["v_destination"] - lift["v_origin"]), 1),
             "derived",
-            "|V destination − V origin|",
+            N_("|V destination − V origin|"),
         ),
         "niosh.a_deg": sourced(round(lift["a_origin"], 1), *geo_src("a_origin_deg")),
         "niosh.f_per_min": sourced(
             round(lift["frequency"], 2),
             fprov,
-            freq.get("note") or ("station task's frequency" if fprov == "entered" else ""),
+            engine(freq["note"])
+            if freq.get("note")
+            else (N_("station task's frequency") if fprov == "entered" else ""),
         ),
         "niosh.coupling": sourced(lift["coupling"], "entered", "station task"),
         "niosh.multipliers": sourced(
             f"{m['lc']:g} kg · {m['hm']:.2f} · {m['vm']:.2f} · {m['dm']:.2f} · "
             f"{m['am']:.2f} · {m['fm']:.2f} · {m['cm']:.2f}",
             "derived",
-            "; ".join(rnle.get("zeroed_by") or []) or "RWL = their product",
+            join(*(engine(z) for z in rnle.get("zeroed_by") or []))
+            if rnle.get("zeroed_by")
+            else N_("RWL = their product"),
         ),
     }
     return out
@@ -341,7 +368,7 @@ def niosh_items(worst: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
 def eaws_items(e: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
     if not e:
         return {
-            k: sourced(None, "missing", "not analysed")
+            k: sourced(None, "missing", N_("not analysed"))
             for k in ("eaws.extra_points", "eaws.upper_limb_points", "eaws.whole_body")
         }
     extra = e.get("extra") or {}
@@ -353,15 +380,15 @@ def eaws_items(e: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
         "eaws.extra_points": sourced(
             round(extra_total, 1),
             "default" if all_default else "entered",
-            "not entered at the station: 0 assumed, to check" if all_default else "",
+            N_("not entered at the station: 0 assumed, to check") if all_default else "",
         ),
         "eaws.upper_limb_points": sourced(
             round(float(ul.get("value") or 0.0), 1),
             "default" if ul_default else ul.get("provenance", "derived"),
-            "not entered: 0 assumed, to check" if ul_default else ul.get("note", ""),
+            N_("not entered: 0 assumed, to check") if ul_default else ul.get("note", ""),
         ),
         "eaws.whole_body": sourced(
-            round(float(e["whole_body"]), 1), "derived", "sections 0 + 1 + 2 + 3"
+            round(float(e["whole_body"]), 1), "derived", N_("sections 0 + 1 + 2 + 3")
         ),
     }
 
@@ -373,25 +400,25 @@ def _class(fields: dict[str, dict[str, Any]], key: str) -> str:
 
 
 WHY = {
-    frozenset({"RULA", "EAWS"}): (
+    frozenset({"RULA", "EAWS"}): N_(
         "RULA rates the worst posture held at least 4 s; EAWS weighs postures by their time "
         "per minute over the cycle, so a short severe posture raises RULA and leaves EAWS low"
     ),
-    frozenset({"REBA", "EAWS"}): (
+    frozenset({"REBA", "EAWS"}): N_(
         "REBA rates the worst posture held at least 4 s; EAWS weighs postures by their time "
         "per minute over the cycle"
     ),
-    frozenset({"RULA", "REBA"}): (
+    frozenset({"RULA", "REBA"}): N_(
         "RULA weighs the arms and wrists more, REBA the whole body, the legs and the coupling"
     ),
-    frozenset({"OWAS", "RULA"}): (
+    frozenset({"OWAS", "RULA"}): N_(
         "OWAS codes the back, arms and legs coarsely (arms only above or below the shoulder)"
     ),
-    frozenset({"OWAS", "REBA"}): (
+    frozenset({"OWAS", "REBA"}): N_(
         "OWAS codes the back, arms and legs coarsely (arms only above or below the shoulder)"
     ),
-    frozenset({"OWAS", "EAWS"}): "OWAS rates one posture, EAWS the time per minute in each",
-    frozenset({"NIOSH", "EAWS"}): (
+    frozenset({"OWAS", "EAWS"}): N_("OWAS rates one posture, EAWS the time per minute in each"),
+    frozenset({"NIOSH", "EAWS"}): N_(
         "NIOSH rates one lift's geometry against 23 kg; EAWS section 3 the load handling over "
         "the shift by a screening scheme"
     ),
@@ -412,13 +439,26 @@ def agreement(fields: dict[str, dict[str, Any]]) -> dict[str, Any]:
         if (c := _class(fields, key))
     }
     if len(set(verdicts.values())) <= 1:
-        shown = ", ".join(f"{k} {v}" for k, v in verdicts.items())
-        return sourced("agree", "derived", shown or "no verdicts yet")
+        shown = [
+            msg(N_("%(method)s %(colour)s"), method=k, colour=word(v)) for k, v in verdicts.items()
+        ]
+        return sourced(
+            "agree", "derived", join(*shown, sep=", ") if shown else N_("no verdicts yet")
+        )
     order = {"green": 0, "yellow": 1, "red": 2}
     worst = max(verdicts.items(), key=lambda kv: order.get(kv[1], 0))
-    lines = []
+    lines: list[Note] = []
     for name, colour in verdicts.items():
         if colour != worst[1]:
-            why = WHY.get(frozenset({worst[0], name}), "the methods rate different things")
-            lines.append(f"{worst[0]} {worst[1]} but {name} {colour}: {why}")
-    return sourced("disagree", "derived", "; ".join(lines), worst[1])
+            why = WHY.get(frozenset({worst[0], name}), N_("the methods rate different things"))
+            lines.append(
+                msg(
+                    N_("%(worst)s %(worst_colour)s but %(method)s %(colour)s: %(why)s"),
+                    worst=worst[0],
+                    worst_colour=word(worst[1]),
+                    method=name,
+                    colour=word(colour),
+                    why=word(why),
+                )
+            )
+    return sourced("disagree", "derived", join(*lines), worst[1])

@@ -22,6 +22,7 @@ from web.assessments.sheet import analysis_fields
 from web.errors import Conflict, Invalid
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
+from web.i18n.notes import field_note
 from web.method_names import value_words
 from web.plots import FONT
 from web.sessions.models import RecordingSession
@@ -212,8 +213,8 @@ def compare(session: Session, a_id: int, b_id: int) -> dict[str, Any]:
                 "label": label,
                 "a": fa.get(key, {}).get("value"),
                 "b": fb.get(key, {}).get("value"),
-                "a_note": fa.get(key, {}).get("note", ""),
-                "b_note": fb.get(key, {}).get("note", ""),
+                "a_note": field_note(fa.get(key, {})),
+                "b_note": field_note(fb.get(key, {})),
                 "diff": diff,
                 "verdict": verdict,
             }

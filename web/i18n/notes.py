@@ -8,6 +8,7 @@ reader sees it in their own language when the page or PDF is made:
   an ``arg`` is a string shown as it is (a number already formatted, a task's name) or itself
   a structured note (a word to translate, such as ``left``);
 * ``{"join": separator, "parts": [note, ...]}``: notes one after the other;
+* ``{"engine": text}``: one of the engine's English notes (:func:`engine_words`);
 * a plain string: a catalogue entry without placeholders.
 
 A field stored before notes were structured has its English ``note`` only: it is shown
@@ -32,6 +33,16 @@ def msg(message: str, **args: Any) -> dict[str, Any]:
     return {"msg": message, "args": args}
 
 
+def word(text: str) -> dict[str, Any]:
+    """A word to translate where it is shown (``left``, ``green``), itself a catalogue entry."""
+    return {"msg": text, "args": {}}
+
+
+def engine(text: str) -> dict[str, Any]:
+    """One of the engine's English notes, shown in the reader's language where known."""
+    return {"engine": text}
+
+
 def join(*parts: Note | None, sep: str = "; ") -> dict[str, Any]:
     """``parts`` (empty ones left out) one after the other, separated by ``sep``."""
     return {"join": sep, "parts": [p for p in parts if p]}
@@ -45,6 +56,9 @@ def render(note: Any, translate: Callable[[str], str] = _) -> str:
     if isinstance(note, str):
         return translate(note)
     if isinstance(note, Mapping):
+        if "engine" in note:
+            text = str(note["engine"])
+            return text if translate is str else stored_words(text)
         if "join" in note:
             texts = (render(p, translate) for p in note.get("parts", []))
             return str(note["join"]).join(t for t in texts if t)
@@ -53,6 +67,8 @@ def render(note: Any, translate: Callable[[str], str] = _) -> str:
             k: (render(v, translate) if isinstance(v, Mapping) else str(v))
             for k, v in (note.get("args") or {}).items()
         }
+        if not args:
+            return translate(message)
         try:
             return translate(message) % args
         except (KeyError, ValueError, TypeError):  # a translation that lost a placeholder
@@ -105,6 +121,28 @@ _ENGINE: tuple[tuple[re.Pattern[str], str], ...] = (
         ),
         N_("KIM-LHC 2001 scheme, %(ops)s lifts per shift (EAWS section 3 estimate)"),
     ),
+    (
+        re.compile(
+            r"^no task marks: the load held while working \((?P<task>.+), (?P<load>[\d.e+-]+) kg\) "
+            r"applies to the whole recording; heavier loads are lifts$"
+        ),
+        N_(
+            "no task marks: the load held while working (%(task)s, %(load)s kg) applies to the "
+            "whole recording; heavier loads are lifts"
+        ),
+    ),
+    (
+        re.compile(
+            r"^(?P<task>.+): the force (?P<force>[\d.e+-]+) N is scored as (?P<kg>[\d.]+) kg "
+            r"\(force / (?P<g>[\d.]+) m/s², more than its (?P<load>[\d.e+-]+) kg load\): RULA "
+            r"force/load, REBA load/force and OWAS load derived from entered force$"
+        ),
+        N_(
+            "%(task)s: the force %(force)s N is scored as %(kg)s kg (force / %(g)s m/s², more "
+            "than its %(load)s kg load): RULA force/load, REBA load/force and OWAS load derived "
+            "from entered force"
+        ),
+    ),
     (re.compile(r"^origin: (?P<why>.+)$"), N_("origin: %(why)s")),
     (re.compile(r"^destination: (?P<why>.+)$"), N_("destination: %(why)s")),
 )
@@ -128,6 +166,26 @@ ENGINE_NOTES: tuple[str, ...] = (
     N_("A above 135°"),
     N_("frequency beyond Table 5"),
     N_("coupling"),
+    N_("not rated"),
+    N_("derived from entered force"),
+    N_("target points mapped from the scene frame by the station's room transform"),
+    # EAWS section 1 posture lines (ergonomics.methods.eaws.POSTURE_LINES)
+    N_("standing, walking"),
+    N_("standing upright"),
+    N_("standing, bent forward 20-60°"),
+    N_("standing, strongly bent > 60°"),
+    N_("standing, elbows at or above shoulder level"),
+    N_("standing, hands above head"),
+    N_("sitting upright with back support"),
+    N_("sitting upright"),
+    N_("sitting, bent forward"),
+    N_("sitting, elbows at or above shoulder level"),
+    N_("sitting, hands above head"),
+    N_("kneeling or crouching, upright"),
+    N_("kneeling or crouching, bent forward"),
+    N_("kneeling or crouching, elbows at or above shoulder level"),
+    N_("lying"),
+    N_("climbing"),
 )
 
 
@@ -139,6 +197,6 @@ def engine_words(text: str) -> str:
     for pattern, message in _ENGINE:
         m = pattern.match(text)
         if m:
-            args = {k: engine_words(v) for k, v in m.groupdict().items()}
+            args = {k: engine_words(v) if k == "why" else v for k, v in m.groupdict().items()}
             return _(message) % args
     return text
