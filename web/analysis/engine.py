@@ -237,16 +237,19 @@ def task_input(
     )
 
 
-def _lift_input(task: Task) -> LiftInput:
+def _lift_input(task: Task, instants: tuple[float, float] | None = None) -> LiftInput:
     """A lift of the task's load (NIOSH): its frequency, coupling and geometry (origin and
     destination) where entered; REBA's "unacceptable" coupling is NIOSH's "poor" (the worst
-    NIOSH knows)."""
+    NIOSH knows). ``instants``: the origin and destination marked in this recording, which
+    come before the station's entered geometry (the hands are measured at them)."""
     values: dict[str, Any] = {"name": task.name, "weight_kg": task.load_kg}
     if task.frequency_per_h > 0:
         values["frequency_per_min"] = task.frequency_per_h / 60
     if task.coupling is not None:
         values["coupling"] = "poor" if task.coupling == "unacceptable" else task.coupling
-    if task.lift_a_deg is not None:  # the geometry entered at the station (all or none)
+    if instants is not None:
+        values["origin_s"], values["destination_s"] = instants
+    elif task.lift_a_deg is not None:  # the geometry entered at the station (all or none)
         for name in ("h_origin_cm", "v_origin_cm", "h_destination_cm", "v_destination_cm"):
             values[name] = getattr(task, f"lift_{name}")
         values["a_deg"] = task.lift_a_deg
@@ -265,9 +268,13 @@ def _force_note(task: TaskInput) -> str | None:
 
 
 def station_input(
-    station: Station, worker: Worker, marks: Sequence[TaskMark] = ()
+    station: Station,
+    worker: Worker,
+    marks: Sequence[TaskMark] = (),
+    lifts: Mapping[str, tuple[float, float]] | None = None,
 ) -> tuple[StationInput, list[str]]:
-    """The engine's station data from the records, and notes on how it was mapped."""
+    """The engine's station data from the records, and notes on how it was mapped
+    (``lifts``: the origin and destination instants marked in the recording, by task)."""
     notes: list[str] = []
     tasks = list(station.tasks)
     by_name = {t.name: t for t in tasks}
@@ -292,7 +299,10 @@ def station_input(
     notes.extend(
         n for n in dict.fromkeys(_force_note(t) for t in (defaults, *windows)) if n is not None
     )
-    lifts = tuple(_lift_input(t) for t in tasks if t.load_kg > LIFT_MIN_KG)
+    marked = lifts or {}
+    lift_inputs = tuple(
+        _lift_input(t, marked.get(t.name)) for t in tasks if t.load_kg > LIFT_MIN_KG
+    )
     scene_to_room = _scene_to_room(station.room_transform)
     targets = tuple(
         ReachTarget(
@@ -316,7 +326,7 @@ def station_input(
             body=body_of(worker),
             defaults=defaults,
             tasks=windows,
-            lifts=lifts,
+            lifts=lift_inputs,
             targets=targets,
             entered_fields=frozenset({"name", "cycle_time_s", "gender", "body_height_m"}),
         ),
@@ -464,15 +474,17 @@ def analyse_recording(
     worker: Worker,
     *,
     marks: Sequence[TaskMark] = (),
+    lifts: Mapping[str, tuple[float, float]] | None = None,
     poses: Mapping[str, npt.ArrayLike] | None = None,
     poses_label: str = "",
     clocks: Mapping[str, ClockModel] | None = None,
 ) -> SessionResult:
     """Choose the skeleton, map the station, run every method (``ValidationError`` if it
     cannot be analysed, with the reason). ``poses`` and ``clocks`` (the rig's accepted
-    registration, named by ``poses_label``) fuse a recording of several cameras."""
+    registration, named by ``poses_label``) fuse a recording of several cameras. ``lifts``:
+    ``{task: (origin_s, destination_s)}``, the lifts marked in the recording."""
     skeleton = worker_skeleton(recording, poses, poses_label, clocks)
-    st, notes = station_input(station, worker, marks)
+    st, notes = station_input(station, worker, marks, lifts)
     analysis = analyze_series(
         skeleton.series, st, up=skeleton.up, floor_offset_m=skeleton.floor_offset_m,
         up_source=skeleton.up_source, up_from_floor=skeleton.up_from_floor,

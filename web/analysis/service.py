@@ -59,6 +59,13 @@ def marks_of(row: RecordingSession) -> list[TaskMark]:
     ]
 
 
+def lifts_of(row: RecordingSession) -> dict[str, tuple[float, float]]:
+    """``{task: (origin_s, destination_s)}``: the lifts marked in the session's recording."""
+    return {
+        str(m["task"]): (float(m["origin_s"]), float(m["destination_s"])) for m in row.lift_marks
+    }
+
+
 def analyse_session(
     session: Session,
     row: RecordingSession,
@@ -87,6 +94,7 @@ def analyse_session(
             station,
             worker,
             marks=marks_of(row),
+            lifts=lifts_of(row),
             poses=poses.poses,
             poses_label=poses.label,
             clocks=poses.clocks,
@@ -95,7 +103,7 @@ def analyse_session(
             "status": "done",
             "error": "",
             "skeleton": r.skeleton.description[:500],
-            "result": jsonable(r.result_dict()),
+            "result": jsonable(r.result_dict() | {"lift_marks": row.lift_marks}),
             "timeline": jsonable(r.timeline),
             "key_frames": jsonable(r.key_frames),
             "frame": {

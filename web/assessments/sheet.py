@@ -389,7 +389,10 @@ def _niosh(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
                     why=engine(x.get("note") or "not rated"),
                 )
                 for x in lifts
-            )
+            ),
+            N_("or mark the lift's origin and destination on the session's playback timeline")
+            if any(not x.get("events") for x in lifts)
+            else "",
         )
         note: Note = why if lifts else N_("no task heavier than 3 kg at the station")
         return {k: sourced(None, "missing", note) for k in ("niosh.rwl_kg", "niosh.lifting_index")}
@@ -498,7 +501,7 @@ def analysis_fields(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
     for method in ("rula", "reba", "owas"):
         best = _rated(result, method)
         fields |= ws.posture_items(result, method, best and {**best[1], "task": best[2]})
-    fields |= ws.niosh_items(_worst_lift(result))
+    fields |= ws.niosh_items(_worst_lift(result), result.get("lift_marks") or [])
     fields |= ws.eaws_items(result.get("eaws"))
     fields |= {
         "rula.score": _posture_score(result, "rula"),

@@ -312,17 +312,30 @@ def level_items(fields: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
     return out
 
 
-def niosh_items(worst: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
-    """H, V, D, A, F, C and the multipliers of the lift the sheet rates."""
+def _marked(worst: dict[str, Any], marks: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The mark of the rated lift in the recording, where its instants were marked there."""
+    if worst.get("note") != "entered instants":
+        return None
+    return next((m for m in marks if m.get("task") == worst.get("name")), None)
+
+
+def niosh_items(
+    worst: dict[str, Any] | None, marks: list[dict[str, Any]] | None = None
+) -> dict[str, dict[str, Any]]:
+    """H, V, D, A, F, C and the multipliers of the lift the sheet rates (``marks``: the lifts
+    marked in the recording, ``web.sessions.lifts``)."""
     keys = [i.key for i in NIOSH_ITEMS if i.key != "niosh.li_level"]
     if not worst or not worst.get("lift") or not worst.get("rnle"):
         return {k: sourced(None, "missing", N_("no lift rated")) for k in keys}
     lift, rnle, geo = worst["lift"], worst["rnle"], worst.get("geometry") or {}
     m = rnle["origin"]
+    marked = _marked(worst, marks or [])
 
     def geo_src(name: str) -> tuple[str, str]:
         g = geo.get(name) or {}
         prov = g.get("provenance", "derived")
+        if prov == "measured" and marked:
+            return prov, N_("from the hands at the origin marked in the recording")
         return prov, (
             N_("from the hand trajectory at the origin")
             if prov == "measured"
@@ -331,12 +344,27 @@ def niosh_items(worst: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
 
     freq = worst.get("frequency_per_min") or {}
     fprov = "default" if freq.get("note") == "default" else freq.get("provenance", "derived")
-    out = {
-        "niosh.lift": sourced(
+    lift_item = sourced(
+        worst["name"],
+        "entered",
+        msg(N_("station task; %(n)s lift(s) found"), n=str(len(worst.get("events", [])))),
+    )
+    if marked:
+        lift_item = sourced(
             worst["name"],
             "entered",
-            msg(N_("station task; %(n)s lift(s) found"), n=str(len(worst.get("events", [])))),
-        ),
+            msg(
+                N_(
+                    "station task; origin %(origin)s s and destination %(destination)s s "
+                    "marked in the recording by %(name)s"
+                ),
+                origin=f"{float(marked['origin_s']):g}",
+                destination=f"{float(marked['destination_s']):g}",
+                name=str(marked.get("by_name") or marked.get("by") or ""),
+            ),
+        ) | {"by": marked.get("by"), "at": marked.get("at")}
+    out = {
+        "niosh.lift": lift_item,
         "niosh.h_cm": sourced(round(lift["h_origin"], 1), *geo_src("h_origin_cm")),
         "niosh.v_cm": sourced(round(lift["v_origin"], 1), *geo_src("v_origin_cm")),
         "niosh.d_cm": sourced(

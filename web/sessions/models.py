@@ -33,6 +33,12 @@ class RecordingSession(SQLModel, table=True):
     task_marks: list[dict[str, Any]] = Field(
         default_factory=list, sa_type=sa.JSON, sa_column_kwargs={"server_default": "[]"}
     )
+    #: Lifts marked in the recording (NIOSH origin and destination instants, seconds on the
+    #: task marks' time axis), one per lift task of the station: ``[{"task", "origin_s",
+    #: "destination_s", "by", "by_name", "at"}]`` (``web.sessions.lifts``).
+    lift_marks: list[dict[str, Any]] = Field(
+        default_factory=list, sa_type=sa.JSON, sa_column_kwargs={"server_default": "[]"}
+    )
     created_by_id: int | None = Field(default=None, foreign_key="app_user.id", ondelete="SET NULL")
     #: When the worker's erasure removed the recording; the row stays only because a
     #: signed-off sheet stands on it (``web.workers.erasure``).

@@ -17,10 +17,10 @@ from web.errors import Invalid
 from web.forms import form_fields, parse
 from web.pages import render, submit
 from web.schemas import MAX_ID
-from web.sessions import playback, service
+from web.sessions import lifts, playback, service
 from web.sessions.models import RecordingSession
 from web.sessions.router import SessionRowDep
-from web.sessions.schemas import TaskMarksUpdate
+from web.sessions.schemas import LiftMarksUpdate, TaskMarksUpdate
 from web.sessions.upload import stream_form
 from web.settings import Settings
 from web.stations.models import Station
@@ -123,9 +123,12 @@ def _detail(session: Session, settings: Settings, row: RecordingSession) -> dict
         views = analysis_views.page_context(
             session, row, lambda: read_recording(service.stored_path(settings, row))
         )
+    station = station_heading(session, row.station_id)
+    marked = {str(m["task"]): m for m in row.lift_marks}
     return {
         "row": row,
-        "station": station_heading(session, row.station_id),
+        "station": station,
+        "lifts": [(t, marked.get(t, {})) for t in lifts.lift_tasks(station)],
         "worker": session.get(Worker, row.worker_id),
         "sheets": assessments.list_for_session(session, row.id),  # type: ignore[arg-type]
         "max_frames": playback.MAX_FRAMES,  # the player's request size
@@ -153,6 +156,33 @@ async def session_task_marks(
 
     def action() -> str:
         service.set_task_marks(session, settings, row, parse(TaskMarksUpdate, data), user=user)
+        return f"/sessions/{row.id}"
+
+    return submit(request, "sessions/detail.html", ctx, action)
+
+
+@pages.post("/sessions/{session_id}/lifts", response_class=HTMLResponse)
+async def session_lift_marks(
+    request: Request,
+    row: SessionRowDep,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: CurrentUser,
+) -> Response:
+    """The lifts' origin and destination instants from the session page's form (one row per
+    lift task of the station; a row left empty is not marked; decimal comma read), then the
+    analysis again."""
+    values = form_fields(await request.form())
+    rows = [
+        {k: (v.replace(",", ".") if k != "task" else v) for k, v in m.items()}
+        for m in values.get("lifts", [])
+        if m.get("origin_s") or m.get("destination_s")
+    ]
+    data = {"version": values.get("version"), "lifts": rows}
+    ctx = _detail(session, settings, row) | {"lift_values": values}
+
+    def action() -> str:
+        lifts.set_lift_marks(session, settings, row, parse(LiftMarksUpdate, data), user=user)
         return f"/sessions/{row.id}"
 
     return submit(request, "sessions/detail.html", ctx, action)

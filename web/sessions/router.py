@@ -19,9 +19,9 @@ from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
 from web.errors import Invalid, NotFound
 from web.etags import revalidated
 from web.schemas import MAX_ID, Page, PathId
-from web.sessions import playback, service
+from web.sessions import lifts, playback, service
 from web.sessions.models import RecordingSession
-from web.sessions.schemas import AnalysisPublic, SessionPublic, TaskMarksUpdate
+from web.sessions.schemas import AnalysisPublic, LiftMarksUpdate, SessionPublic, TaskMarksUpdate
 from web.sessions.upload import stream_form
 
 router = APIRouter(prefix="/api/sessions", tags=["sessions"], dependencies=LOGGED_IN)
@@ -144,6 +144,21 @@ def run_analysis(
 ) -> SessionAnalysis:
     """Analyse again from the stored recording (409 once a sheet of the session is final)."""
     return service.reanalyse(session, settings, row, user=user)
+
+
+@router.put("/{session_id}/lift-marks", response_model=AnalysisPublic)
+def set_lift_marks(
+    row: SessionRowDep,
+    data: LiftMarksUpdate,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: CurrentUser,
+) -> SessionAnalysis:
+    """Replace the lifts marked in the recording (``[{"task", "origin_s", "destination_s"}]``,
+    one per lift task of the station, versioned, audited) and analyse again: NIOSH reads the
+    hands at those instants (422 for a task that is not a lift of the station, a destination
+    before its origin or after the recording's end)."""
+    return lifts.set_lift_marks(session, settings, row, data, user=user)
 
 
 @router.put("/{session_id}/task-marks", response_model=AnalysisPublic)

@@ -24,6 +24,7 @@ class SessionPublic(Output):
     summary: dict[str, Any]
     notes: str
     task_marks: list[dict[str, Any]]
+    lift_marks: list[dict[str, Any]]
     version: int
     created_at: datetime
 
@@ -44,6 +45,28 @@ class TaskMarkIn(Input):
 
 class TaskMarksUpdate(Input, Versioned):
     marks: list[TaskMarkIn] = Field(max_length=500)
+
+
+class LiftMarkIn(Input):
+    """A lift in the session: its station task and the instants of its origin and destination
+    (seconds on the task windows' time axis)."""
+
+    task: Name
+    origin_s: float = Field(ge=0, le=86_400)
+    destination_s: float = Field(gt=0, le=86_400)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> LiftMarkIn:
+        if self.destination_s <= self.origin_s:
+            raise ValueError(
+                f"the destination ({self.destination_s} s) must come after the origin "
+                f"({self.origin_s} s)"
+            )
+        return self
+
+
+class LiftMarksUpdate(Input, Versioned):
+    lifts: list[LiftMarkIn] = Field(max_length=100)
 
 
 class AnalysisPublic(Output):

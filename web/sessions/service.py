@@ -215,7 +215,7 @@ def reanalyse(
     session: Session, settings: Settings, row: RecordingSession, *, user: User
 ) -> SessionAnalysis:
     """Analyse again from the stored file (after the station or the task marks changed)."""
-    _not_frozen(session, row)
+    not_frozen(session, row)
     not_erased(row)
     return analyse(session, settings, row, read_recording(stored_path(settings, row)), user=user)
 
@@ -229,7 +229,7 @@ def not_erased(row: RecordingSession) -> None:
         )
 
 
-def _not_frozen(session: Session, row: RecordingSession) -> None:
+def not_frozen(session: Session, row: RecordingSession) -> None:
     """A final sheet shows this analysis (plots, key frames): then it never changes."""
     final = session.exec(
         select(Assessment.id).where(
@@ -252,7 +252,7 @@ def set_task_marks(
     user: User,
 ) -> SessionAnalysis:
     """Replace the session's task marks (versioned, audited) and analyse it again."""
-    _not_frozen(session, row)
+    not_frozen(session, row)
     marks = [m.model_dump() for m in data.marks]
     crud.edit(
         session,

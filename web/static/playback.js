@@ -162,11 +162,12 @@
       root.scrollIntoView({ block: "nearest" });
     });
   }
-  // Task windows from the playback: "from/to playback" puts the cursor's time in the row.
+  // Task windows and lifts from the playback: "from/to playback" puts the cursor's time in
+  // the row (a task's start or end, a lift's origin or destination).
   for (const button of document.querySelectorAll("button[data-mark-from]")) {
     button.addEventListener("click", () => {
       const row = button.closest("tr");
-      const which = button.dataset.markFrom === "start" ? "start_s" : "end_s";
+      const which = button.dataset.markFrom + "_s";
       const input = row.querySelector("input[name$='-" + which + "']");
       input.value = Number(root.dataset.time || 0).toFixed(2);
     });
