@@ -80,10 +80,12 @@ def test_erase_a_worker_after_reviewing_what_will_happen(
             said = page.inner_text("#erasure-sentence")
             if language == "en":  # the stored summary names the pseudonym
                 assert pseudonym in said
-            else:  # another language names the record's kind and number
-                assert _("%(user)s erased %(what)s.") % {
-                    "user": DEMO_USER, "what": f"{_('worker')} {wid}"
-                } == said  # fmt: skip
+            else:  # German: the pseudonym too, and what was deleted
+                assert said.startswith(
+                    f"{DEMO_USER} hat die personenbezogenen Daten von Werker {pseudonym} "
+                    "(neues Pseudonym) gelöscht: Aufnahmen "
+                ), said
+                assert f"{_('worker')} {wid}" not in said
             assert "W-101" not in page.inner_text("main") and notice
             assert not list(recordings.glob("*.etrec"))  # the recording's file is gone
 
@@ -101,10 +103,8 @@ def test_erase_a_worker_after_reviewing_what_will_happen(
             log = page.inner_text("main")
             if language == "en":  # the stored summary names the pseudonym
                 assert f"erased the personal data of worker {pseudonym}" in log
-            else:  # another language names the record's kind and number
-                assert _("%(user)s erased %(what)s.") % {
-                    "user": DEMO_USER, "what": f"{_('worker')} {wid}"
-                } in log  # fmt: skip
+            else:  # another language: the pseudonym too
+                assert said in log, log
             assert "W-101" not in log
         finally:
             browser.close()

@@ -18,6 +18,7 @@ from fastapi.testclient import TestClient
 
 from tests.web.conftest import WORKER, accept_rig_registration, add_user, login, make_recording
 from tests.web.test_analysis import ROOF
+from tests.web.test_german_pages import choose
 from tracking.recording import read_recording, write_recording
 from web.app import create_app
 from web.auth.models import Role
@@ -198,7 +199,18 @@ def test_delete_erases_the_worker_keeps_signed_sheets_and_loses_nothing_else(
         "kept as documents of record under the pseudonym (their 1 session without recordings)"
     )
     audit_page = admin.get("/audit").text
-    assert f"root erased the personal data of worker {pseudonym}" in audit_page
+    assert f"root erased the personal data of worker {pseudonym} (a new pseudonym)" in audit_page
+    # In German: the pseudonym and what happened, never the record's number for a name.
+    choose(admin, "de")
+    german = admin.get("/audit").text
+    assert (
+        f"root hat die personenbezogenen Daten von Werker {pseudonym} (neues Pseudonym) "
+        "gelöscht: Aufnahmen 3, Aufzeichnungen 2, Auswertungen 3, Entwürfe 1 und die "
+        "Körperdaten; als Dokumente mit Beweiskraft unter dem Pseudonym behalten: "
+        "unterschriebene Bögen 1 (ihre Aufnahmen 1 ohne Aufzeichnungen)."
+    ) in german
+    assert f"Werker {w.worker}." not in german
+    choose(admin, "en")
     worker_page = admin.get(f"/workers/{w.worker}").text
     assert 'id="erased"' in worker_page and 'id="erase-worker"' not in worker_page
     # Once erased: no second erasure, no edits, no new sessions.
@@ -252,6 +264,16 @@ def test_pseudonymise_keeps_the_data_under_a_new_code(
     log = audit_text(admin)
     assert "W-017" not in log and "Erika" not in log and "erika-line2" not in log
     assert result["summary"] in log and "pseudonymised" in result["summary"]
+    audit_page = admin.get("/audit").text
+    assert f"root erased the personal data of worker {pseudonym} (a new pseudonym)" in audit_page
+    choose(admin, "de")
+    german = admin.get("/audit").text
+    assert (
+        f"root hat die personenbezogenen Daten von Werker {pseudonym} (neues Pseudonym) "
+        "pseudonymisiert: unter dem Pseudonym behalten: Aufnahmen mit ihren Aufzeichnungen 1, "
+        "Bögen 1; Notizen und Dateinamen geleert."
+    ) in german
+    assert f"Werker {wid}." not in german
 
 
 def test_the_erasure_runs_only_for_the_plan_that_was_reviewed(

@@ -9,6 +9,7 @@ in another language the sentence names the record by its kind and number.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from web.audit.models import AuditEntry
@@ -126,9 +127,61 @@ def field_name(key: str) -> str:
     return key.removeprefix("fields.").replace("_id", "").replace("_", " ").replace(".", " ")
 
 
+_ERASED_AS = re.compile(r"^the personal data of worker (?P<pseudonym>\S+) \(a new pseudonym\): ")
+_PSEUDONYMISED = re.compile(
+    r"pseudonymised; (?P<sessions>\d+) sessions? with their recordings and (?P<sheets>\d+) "
+    r"sheets? kept under the pseudonym, notes and file names cleared$"
+)
+_DELETED = re.compile(
+    r"deleted (?P<sessions>\d+) sessions?, (?P<recordings>\d+) recordings?, (?P<analyses>\d+) "
+    r"analys[ie]s and (?P<drafts>\d+) draft sheets?, and the body facts"
+    r"(?:; (?P<finals>\d+) signed-off sheets? kept as documents of record under the pseudonym "
+    r"\(their (?P<kept>\d+) sessions? without recordings\)|; the worker record deleted)$"
+)
+
+
+def erasure_sentence(e: AuditEntry) -> str | None:
+    """A worker's erasure in the reader's language, naming the pseudonym (never the erased
+    code) and what was pseudonymised, deleted and kept, from the stored summary
+    (``web.workers.erasure.Erasure.sentence``); ``None`` for a summary of another form."""
+    head = _ERASED_AS.match(e.summary or "")
+    if head is None:
+        return None
+    rest = (e.summary or "")[head.end() :]
+    args: dict[str, str] = {"user": e.username, "pseudonym": head["pseudonym"]}
+    m = _PSEUDONYMISED.match(rest)
+    if m:
+        return _(
+            "%(user)s pseudonymised the personal data of worker %(pseudonym)s (a new "
+            "pseudonym): kept under the pseudonym: sessions with their recordings %(sessions)s, "
+            "sheets %(sheets)s; notes and file names cleared."
+        ) % (args | m.groupdict())
+    m = _DELETED.match(rest)
+    if m:
+        text = _(
+            "%(user)s deleted the personal data of worker %(pseudonym)s (a new pseudonym): "
+            "sessions %(sessions)s, recordings %(recordings)s, analyses %(analyses)s, draft "
+            "sheets %(drafts)s and the body facts"
+        ) % (args | m.groupdict())
+        if m["finals"] is not None:
+            text += _(
+                "; kept as documents of record under the pseudonym: signed-off sheets "
+                "%(finals)s (their sessions %(kept)s without recordings)"
+            ) % {"finals": m["finals"], "kept": m["kept"]}
+        else:
+            text += _("; the worker record deleted")
+        return text + "."
+    return None
+
+
 def sentence(e: AuditEntry) -> str:
     """``eva changed sheet 3 (revision 1) of session 2.`` (in English the stored summary
-    names the record; in another language its kind and number)."""
+    names the record; in another language its kind and number; a worker's erasure names
+    the pseudonym and what happened, in every language)."""
+    if e.action == "erase" and current() != DEFAULT:
+        erased = erasure_sentence(e)
+        if erased is not None:
+            return erased
     named = f"{_(ENTITIES.get(e.entity, e.entity))} {e.entity_id or ''}".strip()
     what = (e.summary or named) if current() == DEFAULT else named
     template = SENTENCES.get(e.action)
