@@ -12,9 +12,9 @@ here as the reach of the arm from the shoulder joint.
 
 A :class:`Population` names its data set and source; the reach check's P5–P95 bodies and a
 worker's anthropometric record (a percentile of it, or measured dimensions placed in it) come
-from the same one, so the sheet compares like with like. Only the table above is held; a
-workforce measured against another standard (DIN 33402-2 for German adults) needs that
-standard's table added as a second :class:`Population` from the printed tables.
+from the same one, so the sheet compares like with like. Only the table above is held in the
+code; another standard's table (DIN 33402-2 for German adults) is imported by the web app
+from a licensed copy (``web.populations``) and registered in :data:`POPULATIONS` beside it.
 """
 
 from __future__ import annotations

@@ -29,6 +29,8 @@ from web.live import pages as live_pages
 from web.live import router as live_api
 from web.live.recorder import LiveRecorder
 from web.pages import make_templates, render
+from web.populations import router as populations
+from web.populations import service as population_service
 from web.resources import static_dir
 from web.rig import pages as rig_pages
 from web.rig import router as rig_api
@@ -105,6 +107,18 @@ ROUTERS: tuple[APIRouter, ...] = (
     live_api.router,
     live_pages.pages,
     i18n_pages.pages,
+    populations.api,
+    populations.pages,
+)
+
+#: The routes that read a worker's anthropometry (forms, analysis, sheets).
+READS_BODIES: tuple[APIRouter, ...] = (
+    worker_api.router,
+    worker_pages.pages,
+    session_api.router,
+    session_pages.pages,
+    assessment_api.router,
+    assessment_pages.pages,
 )
 
 #: Our own scripts (no CDN): the registration wizard, the live view and the playback.
@@ -137,6 +151,7 @@ def create_app(
             fusion.close()
 
     db.upgrade(settings, engine)
+    population_service.sync_engine(engine)  # the imported populations beside the held ones
     settings.recordings_dir.mkdir(parents=True, exist_ok=True)
     app = FastAPI(
         title="ergotrack workshop",
@@ -155,7 +170,10 @@ def create_app(
     app.state.templates = make_templates(settings.templates_dir)
     install_error_handlers(app)
     for router in ROUTERS:
-        app.include_router(router)
+        # the routes that read anthropometry see populations another process imported
+        app.include_router(
+            router, dependencies=populations.SYNCED if router in READS_BODIES else None
+        )
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
 
     app.add_middleware(BodyLimits, upload_max_bytes=settings.upload_max_mb << 20)

@@ -5,6 +5,7 @@ from web.assessments.models import Assessment, Status
 from web.audit.models import AuditEntry
 from web.auth.models import LoginSession, LoginThrottle, Role, User
 from web.i18n.models import UserLanguage
+from web.populations.models import PopulationTable
 from web.rig.models import RigRegistration
 from web.sessions.models import RecordingSession
 from web.stations.models import Station, Task
@@ -15,6 +16,7 @@ __all__ = [
     "AuditEntry",
     "LoginSession",
     "LoginThrottle",
+    "PopulationTable",
     "RecordingSession",
     "RigRegistration",
     "Role",

@@ -112,6 +112,7 @@ def pages(app: FastAPI, sim_recording_file: Path) -> tuple[TestClient, list[str]
         "/live",
         "/users",
         "/audit",
+        "/populations",
     ]
     return client, urls
 

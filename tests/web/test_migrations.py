@@ -28,6 +28,7 @@ TABLES = {
     "rig_registration",
     "login_throttle",
     "user_language",
+    "population_table",
 }
 
 

@@ -40,6 +40,7 @@ ENTITIES = {
     "rig_registration": N_("rig registration"),
     "app_user": N_("user"),
     "session_analysis": N_("analysis"),
+    "population_table": N_("population"),
 }
 #: The stored fields of stations, tasks, workers and sessions in words.
 FIELDS = {

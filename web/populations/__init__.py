@@ -1,0 +1,1 @@
+"""Design populations a company licenses, imported as tables beside the one held."""
