@@ -23,9 +23,10 @@ api = APIRouter(prefix="/api/populations", tags=["populations"], dependencies=LO
 pages = APIRouter(tags=["pages"], dependencies=LOGGED_IN, include_in_schema=False)
 
 
-def synced(session: SessionDep) -> None:
+async def synced(session: SessionDep) -> None:
     """A route dependency: the imported populations registered before the route reads a
-    worker's anthropometry or analyses (one small query)."""
+    worker's anthropometry or analyses (one small query, on the event loop as the login
+    lookup: no hand-over to the thread pool for the reads the benchmark times)."""
     service.sync(session)
 
 
