@@ -144,14 +144,10 @@ async def session_task_marks(
     settings: SettingsDep,
     user: CurrentUser,
 ) -> Response:
-    """The task windows from the session page's form (times in seconds, decimal comma read),
-    then the analysis again: for imported sessions as for live ones."""
+    """The task windows from the session page's form (times in seconds; :func:`parse` reads a
+    decimal comma), then the analysis again: for imported sessions as for live ones."""
     values = form_fields(await request.form())
-    marks = [
-        {k: (v.replace(",", ".") if k in ("start_s", "end_s") else v) for k, v in m.items()}
-        for m in values.get("marks", [])
-    ]
-    data = {"version": values.get("version"), "marks": marks}
+    data = {"version": values.get("version"), "marks": values.get("marks", [])}
     ctx = _detail(session, settings, row) | {"values": values}
 
     def action() -> str:
@@ -170,14 +166,10 @@ async def session_lift_marks(
     user: CurrentUser,
 ) -> Response:
     """The lifts' origin and destination instants from the session page's form (one row per
-    lift task of the station; a row left empty is not marked; decimal comma read), then the
-    analysis again."""
+    lift task of the station; a row left empty is not marked; :func:`parse` reads a decimal
+    comma), then the analysis again."""
     values = form_fields(await request.form())
-    rows = [
-        {k: (v.replace(",", ".") if k != "task" else v) for k, v in m.items()}
-        for m in values.get("lifts", [])
-        if m.get("origin_s") or m.get("destination_s")
-    ]
+    rows = [m for m in values.get("lifts", []) if m.get("origin_s") or m.get("destination_s")]
     data = {"version": values.get("version"), "lifts": rows}
     ctx = _detail(session, settings, row) | {"lift_values": values}
 
