@@ -130,6 +130,16 @@ def _fused_recording(frames: list[SensorFrame], meta: dict[str, object]) -> Reco
     )
 
 
+def _links(status: dict[str, Any]) -> str:
+    """Each sensor's link as the fusion service saw it: times it went offline, answers it
+    refused, the clock offset's error bound (ms); what to look at when a registration fails."""
+    return ", ".join(
+        f"{n['sensor_id'] or n['url']}: offline {n['went_offline']}x, refused "
+        f"{sum(n['rejected'].values())}, clock bound {n['offset_error_bound_ms']} ms"
+        for n in status.get("sensors", [])
+    )
+
+
 def _wait_for(predicate: Callable[[], bool], what: Callable[[], str]) -> None:
     """Poll ``predicate`` until it holds; after :data:`PATIENCE_S` fail with ``what()``."""
     deadline = time.monotonic() + PATIENCE_S
@@ -243,6 +253,8 @@ def run_live_rig(
                     raise ErgotrackError(
                         f"registration failed on {attempt} walks: {state.get('failure')}"
                         + (f" ({hints})" if hints else "")
+                        + f"; samples per sensor {state.get('progress', {}).get('samples')}"
+                        + f"; the sensors' links: {_links(client.get('fusion/status').json())}"
                     )
                 say(f"registration failed ({state.get('failure')}): the worker walks again")
             body = None

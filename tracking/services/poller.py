@@ -2,7 +2,8 @@
 service's input side; the paper's sections 4.2 and 4.2.4).
 
 One task per sensor: it reads the service description, estimates the node's clock offset
-from NTP-style round trips on ``/clock`` (and again every ``resync_s``, beside the frames),
+from NTP-style round trips on ``/clock`` (and again every ``resync_s``, beside the frames,
+keeping the shortest round trip of the last eight syncs: RFC 5905's clock filter),
 then reads ``/frames?since=N&stream=S``: every frame since the last, then each new one as it
 is captured, one JSON line each, for ``stream_s`` seconds a request over a keep-alive
 connection; a service that answers with a plain list instead (no streams) is long-polled
@@ -40,6 +41,11 @@ log = logging.getLogger(__name__)
 
 #: A frame whose timestamp disagrees with its frame number by more than this is a clock jump.
 CLOCK_JUMP_NS = 250_000_000
+#: Exchanges the clock filter keeps per node (RFC 5905, section 10: an eight-stage shift
+#: register whose shortest round trip gives the offset). One resync with every round trip slow
+#: (a busy machine) then cannot replace a good estimate with a bad one; over 8 resyncs of 10 s
+#: a drift of 15 ppm moves the clock by about 1 ms.
+CLOCK_FILTER_STAGES = 8
 #: A node back within this many frames is read on from its last frame (a sensor service
 #: buffers 300); one back later is read from its latest.
 CATCH_UP_FRAMES = 150
@@ -64,6 +70,10 @@ class NodeStatus:
     went_offline: int = 0
     #: Capture timestamps (sensor clock) of the last frames, for the frame rate.
     recent_ns: deque[int] = field(default_factory=lambda: deque(maxlen=31))
+    #: The best exchange of each of the last clock syncs (the clock filter's register).
+    clock_samples: deque[OffsetSample] = field(
+        default_factory=lambda: deque(maxlen=CLOCK_FILTER_STAGES)
+    )
 
     @property
     def fps(self) -> float | None:
@@ -155,8 +165,11 @@ class SensorPoller:
             response._content = body  # keep the body we read for .json()/.text
             return response
 
-    async def sync_clock(self, node: NodeStatus) -> OffsetSample:
-        """Estimate the node's clock offset from ``clock_samples`` round trips."""
+    async def sync_clock(self, node: NodeStatus, *, fresh: bool = False) -> OffsetSample:
+        """Estimate the node's clock offset from ``clock_samples`` round trips, then take the
+        shortest round trip of this and the last syncs (:data:`CLOCK_FILTER_STAGES`) as the
+        node's offset; ``fresh`` forgets the earlier syncs (a new service, a clock jump).
+        Returns this sync's own shortest exchange."""
         samples = []
         for _ in range(self.clock_samples):
             t0 = time.time_ns()
@@ -165,7 +178,11 @@ class SensorPoller:
             data = _json(r)
             samples.append(ntp_sample(t0, int(data["receive_ns"]), int(data["send_ns"]), t3))
         best = best_offset(samples)
-        node.offset_ns, node.offset_delay_ns = best.offset_ns, best.delay_ns
+        if fresh:
+            node.clock_samples.clear()
+        node.clock_samples.append(best)
+        kept = best_offset(list(node.clock_samples))
+        node.offset_ns, node.offset_delay_ns = kept.offset_ns, kept.delay_ns
         return best
 
     async def _node(self, node: NodeStatus) -> None:
@@ -196,7 +213,8 @@ class SensorPoller:
                     if start != last:
                         node.last_timestamp_ns = None
                     node.recent_ns.clear()
-                    await self.sync_clock(node)
+                    # The same service back from a short outage keeps its clock's history.
+                    await self.sync_clock(node, fresh=start != last)
                     node.online = True
                     synced = time.monotonic()
                 await self._poll_once(node)
@@ -228,11 +246,11 @@ class SensorPoller:
         node.last_error = f"{exc.reason}: {exc.detail}"
         log.warning("%s: rejected answer (%s)", node.url, node.last_error)
         if exc.reason == "clock_jump":
-            await self._safe_resync(node)
+            await self._safe_resync(node, fresh=True)
 
-    async def _safe_resync(self, node: NodeStatus) -> None:
+    async def _safe_resync(self, node: NodeStatus, *, fresh: bool = False) -> None:
         try:
-            await self.sync_clock(node)
+            await self.sync_clock(node, fresh=fresh)
         except (httpx.HTTPError, OSError, ValueError, KeyError, _Rejected) as exc:
             node.last_error = f"resync failed: {exc}"
 

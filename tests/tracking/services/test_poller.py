@@ -327,3 +327,41 @@ def test_misbehaving_streams_are_rejected_line_by_line() -> None:
     for sid in ("mixed", "big", "jump"):
         numbers = [f.frame_number for s, f, _ in got if s == sid]
         assert numbers == sorted(set(numbers)), sid
+
+
+def test_a_slow_resync_does_not_replace_a_good_clock_offset() -> None:
+    """The clock filter keeps the shortest round trip of the last syncs: a resync whose every
+    exchange is held up on the way in (a busy machine: the offset is off by half the hold)
+    leaves the earlier, better estimate in place; a fresh sync (a new service) takes it."""
+    app = node_app("kinect-1")
+    hold = {"s": 0.0}
+
+    @app.get("/slow-clock")
+    async def slow_clock() -> dict[str, int]:
+        await asyncio.sleep(hold["s"])  # the request waits before its receive stamp
+        now = time.time_ns()
+        return {"receive_ns": now, "send_ns": now}
+
+    server = BackgroundServer(app).start()
+
+    async def run() -> None:
+        async with httpx.AsyncClient(timeout=REQUEST_S) as client:
+            poller = SensorPoller([server.url], lambda *a: None, client=client, timeout_s=REQUEST_S)
+            node = next(iter(poller.nodes.values()))
+            node.url = server.url + "slow-"  # "slow-" + "clock" is the held clock
+            good = await poller.sync_clock(node, fresh=True)
+            assert (node.offset_ns, node.offset_delay_ns) == (good.offset_ns, good.delay_ns)
+            hold["s"] = 0.4
+            slow = await poller.sync_clock(node)
+            assert slow.delay_ns >= 400_000_000, slow
+            kept = good if good.delay_ns <= slow.delay_ns else slow
+            assert (node.offset_ns, node.offset_delay_ns) == (kept.offset_ns, kept.delay_ns)
+            assert len(node.clock_samples) == 2
+            again = await poller.sync_clock(node, fresh=True)
+            assert (node.offset_ns, node.offset_delay_ns) == (again.offset_ns, again.delay_ns)
+            assert len(node.clock_samples) == 1
+
+    try:
+        asyncio.run(run())
+    finally:
+        server.stop()
