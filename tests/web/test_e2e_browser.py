@@ -80,6 +80,14 @@ def wait_for(page: Any, condition: Any, what: str, seconds: float = PATIENCE_S) 
         page.wait_for_timeout(100)
 
 
+def sign_in(page: Any, username: str, password: str, then: Any) -> None:
+    """Fill in the login form the page shows and wait for ``then`` (a URL or pattern)."""
+    page.fill("#f-username", username)
+    page.fill("#f-password", password)
+    page.click("button[type=submit]")
+    page.wait_for_url(then)
+
+
 def check_playback(page: Any) -> None:
     """The player loads the skeleton, plays (the frame and the plots' cursor move), and a
     click on a critical posture jumps to its key frame."""
@@ -116,10 +124,7 @@ def test_workshop_flow(app: FastAPI, server: str, sim_recording_file: Path, tmp_
             page = patient(browser.new_context(accept_downloads=True).new_page())
             page.goto(f"{server}/stations")
             assert "/login" in page.url
-            page.fill("#f-username", "eva")
-            page.fill("#f-password", PASSWORD)
-            page.click("button[type=submit]")
-            page.wait_for_url(f"{server}/stations")
+            sign_in(page, "eva", PASSWORD, f"{server}/stations")
 
             page.goto(f"{server}/stations/new")
             page.fill("#f-plant", "Leipzig")
@@ -216,10 +221,7 @@ def test_live_view_draws_the_fused_person(
             try:
                 page = patient(browser.new_page())
                 page.goto(f"{url}/live")
-                page.fill("#f-username", "eva")
-                page.fill("#f-password", PASSWORD)
-                page.click("button[type=submit]")
-                page.wait_for_url(f"{url}/live")
+                sign_in(page, "eva", PASSWORD, f"{url}/live")
                 wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "5 live frames")
                 page.wait_for_selector("#live-scores tr[data-person]")
                 row = page.locator("#live-scores tr[data-person]").first.inner_text()
@@ -262,10 +264,7 @@ def test_a_long_session_plays_at_full_rate_from_windows(
             page = patient(browser.new_context().new_page())
             page.goto(f"{server}/sessions/{row['id']}")
             assert "/login" in page.url
-            page.fill("#f-username", "eva")
-            page.fill("#f-password", PASSWORD)
-            page.click("button[type=submit]")
-            page.wait_for_url(f"{server}/sessions/{row['id']}")
+            sign_in(page, "eva", PASSWORD, f"{server}/sessions/{row['id']}")
             player = page.locator("#playback")
             wait_for(page, lambda: player.get_attribute("data-state") == "paused", "overview")
             status = page.inner_text("#pb-status")

@@ -12,7 +12,7 @@ from typing import Any
 
 import pytest
 
-from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, need_chromium, sync_api
+from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, need_chromium, sign_in, sync_api
 from tests.web.test_e2e_sheet import demo  # noqa: F401  (the fixture)
 from tracking.cli.demo_web import DEMO_USER
 from web.i18n.catalog import translations
@@ -41,10 +41,7 @@ def test_erase_a_worker_after_reviewing_what_will_happen(
         try:
             page = browser.new_context().new_page()
             page.goto(f"{url}/assessments/{sheet}")
-            page.fill("#f-username", DEMO_USER)
-            page.fill("#f-password", password)
-            page.click("button[type=submit]")
-            page.wait_for_url(re.compile(r"/assessments/\d+$"))
+            sign_in(page, DEMO_USER, password, re.compile(r"/assessments/\d+$"))
             page.select_option("#language-choice", language)
             page.click("#language-set")
             page.wait_for_url(re.compile(r"/assessments/\d+$"))

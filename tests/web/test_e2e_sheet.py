@@ -22,7 +22,7 @@ import pytest
 
 from tests.conftest import system_tool
 from tests.web.conftest import simulate_workshop
-from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, need_chromium, sync_api
+from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, need_chromium, sign_in, sync_api
 from tracking.cli.demo_web import DEMO_USER, seed_and_login
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics
 from tracking.services.server import BackgroundServer
@@ -163,10 +163,7 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
         try:
             page = browser.new_context(accept_downloads=True).new_page()
             page.goto(f"{url}/sessions/{seeded['sessions']['Roof antenna']}")
-            page.fill("#f-username", DEMO_USER)
-            page.fill("#f-password", password)
-            page.click("button[type=submit]")
-            page.wait_for_url(re.compile(r"/sessions/\d+$"))
+            sign_in(page, DEMO_USER, password, re.compile(r"/sessions/\d+$"))
             page.select_option("#language-choice", language)
             page.click("#language-set")
             page.wait_for_url(re.compile(r"/sessions/\d+$"))

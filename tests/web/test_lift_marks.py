@@ -19,6 +19,7 @@ from tests.web.test_e2e_browser import (
     need_chromium,
     patient,
     server,  # noqa: F401 (fixture)
+    sign_in,
     sync_api,
     wait_for,
 )
@@ -119,10 +120,7 @@ def test_a_lift_marked_on_the_playback_timeline_is_rated_and_shown_as_entered(
         try:
             page = patient(browser.new_context().new_page())
             page.goto(f"{server}/sessions/{sid}")
-            page.fill("#f-username", "eva")
-            page.fill("#f-password", PASSWORD)
-            page.click("button[type=submit]")
-            page.wait_for_url(f"{server}/sessions/{sid}")
+            sign_in(page, "eva", PASSWORD, f"{server}/sessions/{sid}")
             player = page.locator("#playback")
             wait_for(page, lambda: player.get_attribute("data-state") == "paused", "skeleton")
             page.click("#lift-marks summary")

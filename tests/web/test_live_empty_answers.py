@@ -20,6 +20,7 @@ from tests.web.test_e2e_browser import (
     CHROMIUM_ARGS,
     need_chromium,
     patient,
+    sign_in,
     sync_api,
     wait_for,
 )
@@ -91,10 +92,7 @@ def test_the_live_view_survives_empty_answers_and_records_what_it_received(
             try:
                 page = patient(browser.new_page())
                 page.goto(f"{base}/live")
-                page.fill("#f-username", "eva")
-                page.fill("#f-password", PASSWORD)
-                page.click("button[type=submit]")
-                page.wait_for_url(f"{base}/live")
+                sign_in(page, "eva", PASSWORD, f"{base}/live")
                 alert = page.locator("#live-alert")
                 wait_for(page, lambda: alert.is_visible(), "a problem event is shown")
                 assert "not JSON" in alert.inner_text()

@@ -16,6 +16,7 @@ from tests.web.test_e2e_browser import (
     CHROMIUM_ARGS,
     need_chromium,
     patient,
+    sign_in,
     sync_api,
     wait_for,
 )
@@ -59,10 +60,7 @@ def test_a_german_user_reads_the_live_views_status_in_german(
             try:
                 page = patient(browser.new_page())
                 page.goto(f"{base}/live")
-                page.fill("#f-username", "eva")
-                page.fill("#f-password", PASSWORD)
-                page.click("button[type=submit]")
-                page.wait_for_url(f"{base}/live")
+                sign_in(page, "eva", PASSWORD, f"{base}/live")
                 # The service answers HTML: a problem event, in German.
                 alert = page.locator("#live-alert")
                 wait_for(page, lambda: alert.is_visible(), "a problem event is shown")
