@@ -445,7 +445,9 @@ class FusionSource:
                     async with asyncio.timeout(timeout):
                         await self._arrived.wait()
                 except TimeoutError:
-                    timer_ns = wake or 0
+                    # The deadline, or when the timer fired if that was earlier (the event
+                    # loop's monotonic clock and this wall clock may drift apart).
+                    timer_ns = min(wake or 0, time.time_ns())
                 continue
             start = time.time_ns()
             # What made the instant due: the last frame's arrival, or the timer it slept on.

@@ -154,6 +154,11 @@ class FusionPacer:
         newest = max(ready, overdue)
         if newest < first:
             return None, give_up
+        # Never an instant that has not happened yet: a sensor's clock offset estimated short
+        # (a slow round trip) stamps its frames in the future of this clock.
+        if first > now_ns:
+            return None, first
+        newest = min(newest, self._grid_floor(now_ns))
         # Every instant in turn (a frame or two behind is jitter, and each fused frame
         # counts); more than ``max_behind`` periods behind, the stale ones are skipped.
         instant = first

@@ -95,7 +95,8 @@ def test_fusion_service_serves_fused_skeletons_like_a_sensor(
         assert trace["fields"] == ["t", "due", "start", "published"]
         rows = trace["frames"]
         assert len(rows) > 30
-        assert all(due <= start <= published and t < published for t, due, start, published in rows)
+        out_of_order = [r for r in rows if not (r[1] <= r[2] <= r[3] and r[0] < r[3])]
+        assert not out_of_order, out_of_order[:5]
         assert frame.timestamp_ns in {row[0] for row in rows}
 
 

@@ -177,3 +177,20 @@ def test_latency_split_names_where_the_slowest_frames_spent_their_time() -> None
     assert split["split_step_ms_tail"] == 3.0 and split["split_read_ms_tail"] == 2.0
     assert split["split_latency_ms_tail"] == 55.0
     assert latency_split(trace[:10], reads) == {"split_frames": 10}
+
+
+def test_frames_stamped_in_the_future_never_make_an_instant_due_before_it_happens() -> None:
+    # A sensor whose clock offset came out short stamps its frames 20 ms ahead of this clock:
+    # every camera has a frame after the next instants, yet none of them has happened yet.
+    pacer = FusionPacer(P, P)
+    feed(pacer, {"a": T0, "b": T0})
+    t, _ = pacer.due(T0 + 3 * MS)
+    assert t is not None
+    pacer.fused(t)
+    ahead = 20 * MS
+    feed(pacer, {"a": T0 + P + ahead, "b": T0 + P + ahead})
+    now = T0 + P - 10 * MS  # before the next instant
+    t2, wake = pacer.due(now)
+    assert t2 is None and wake is not None and wake > now
+    t3, _ = pacer.due(wake)
+    assert t3 is not None and t3 <= wake
