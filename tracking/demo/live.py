@@ -232,10 +232,10 @@ def run_live_rig(
                 return state["state"] not in ("capturing", "registering")
 
             for attempt in range(1, REGISTRATION_WALKS + 1):
-                # The next walk with three quarters of it still ahead (on a loaded machine the
-                # services may come up after it began); the capture follows it to its end.
-                ahead = walk.t0_s + 0.25 * (walk.t1_s - walk.t0_s)
-                lap = max(0, int(np.ceil((scenario_s() - ahead) / lap_s)))
+                # The next walk that is still wholly ahead (on a loaded machine the services
+                # may come up after it began, and a walk seen in part may not link every
+                # camera); the capture follows it to its end.
+                lap = max(0, int(np.ceil((scenario_s() - walk.t0_s) / lap_s)))
                 wait_until_scenario(lap * lap_s + walk.t0_s + 0.3, "waiting for the walk")
                 seconds = lap * lap_s + walk.t1_s - 0.2 - scenario_s()
                 r = client.post(
