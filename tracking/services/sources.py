@@ -157,16 +157,17 @@ class SimulatedSource:
         return int(self._to_sensor(np.array([time.time_ns()]))[0])
 
     async def run(self, push: Callable[[SensorFrame], object]) -> None:
+        now = time.time_ns()
+        lap = (now - self.epoch_ns) // self.span_ns
+        # The camera starts with the frame after now; from then on it misses none: a lap
+        # this service begins late (a busy machine) serves its first frames late, as a
+        # camera's driver hands over frames it captured while the computer was busy.
+        first = int(np.searchsorted(self.epoch_ns + lap * self.span_ns + self.phase_ns, now))
         while True:
-            now = time.time_ns()
-            lap = (now - self.epoch_ns) // self.span_ns
-            lap_start = self.epoch_ns + lap * self.span_ns
-            capture = lap_start + self.phase_ns
-            first = int(np.searchsorted(capture, now))
+            capture = self.epoch_ns + lap * self.span_ns + self.phase_ns
             stamps = self._to_sensor(capture)
             # Frame numbers count nominal periods since the Unix epoch: never negative, the same
             # for every service of the rig, and steady across loop boundaries.
             numbers = np.rint(capture / KINECT2_PERIOD_NS).astype(np.int64)
             await _play(self.stream, capture, stamps, numbers, push, first)
-            # Wait for the next lap to begin.
-            await asyncio.sleep(max(0.0, (lap_start + self.span_ns - time.time_ns()) / NS_PER_S))
+            first, lap = 0, lap + 1
