@@ -118,9 +118,11 @@ class _Capture:
 
     The capture covers ``seconds`` of the reference clock from its start, by when each frame
     was captured (not when it arrived): on a loaded machine frames arrive late, and a capture
-    cut by arrival would miss the walk's end. It is complete once every online sensor has
-    delivered a frame captured after the window (a sensor that is offline is not waited for),
-    or :data:`CAPTURE_PATIENCE_S` after the window ended, should a sensor hang.
+    cut by arrival would miss the walk's end. It is complete once every sensor that is online,
+    or delivered part of the window, has delivered a frame captured after the window (a sensor
+    that is offline throughout is not waited for; one that dropped out during the walk, as
+    polls time out on a loaded machine, usually comes back with the rest), or
+    :data:`CAPTURE_PATIENCE_S` after the window ended, should a sensor hang.
 
     The poller refines its offset estimates as it goes (more so on a loaded machine), so
     mapping every frame with the estimate of its moment would make a sensor's capture jump
@@ -146,9 +148,11 @@ class _Capture:
         self.cut_short: list[str] = []
 
     def complete(self, online: set[str]) -> bool:
-        """Whether every sensor in ``online`` has delivered the window, or patience ran out
-        (then the sensors still behind are in :attr:`cut_short`)."""
-        behind = [s for s in online if self._latest_ns.get(s, -1) < self.end_ns]
+        """Whether every sensor in ``online``, and every one with frames in the window, has
+        delivered the window, or patience ran out (then the sensors still behind are in
+        :attr:`cut_short`)."""
+        waited = online | {s for s, frames in self.frames.items() if frames}
+        behind = [s for s in waited if self._latest_ns.get(s, -1) < self.end_ns]
         if behind and time.monotonic() - self.started < self.seconds + CAPTURE_PATIENCE_S:
             return False
         self.cut_short = sorted(behind)

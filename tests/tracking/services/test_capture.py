@@ -42,7 +42,7 @@ def test_the_window_is_by_capture_time_and_complete_when_every_online_sensor_del
     """Frames count by when they were captured (the reference time the poller gives them), not
     by when they arrived: a late frame of the window is kept, one from before or after it is
     not; the capture is complete once every online sensor delivered a frame after the window
-    (an offline sensor is not waited for)."""
+    (a sensor offline throughout is not waited for; one that delivered part of the window is)."""
     start = 5_000_000_000
     cap = _Capture(["a", "b"], seconds=1.0, start_ns=start)
     period = KINECT2_PERIOD_NS
@@ -53,6 +53,8 @@ def test_the_window_is_by_capture_time_and_complete_when_every_online_sensor_del
     for n in range(0, 20):  # b: only the window's first part so far
         cap.add("b", _frame("b", n), start + n * period)
     assert not cap.complete({"a", "b"})
+    # b drops offline mid-window (its polls time out): still waited for, it has frames in it.
+    assert not cap.complete({"a"})
     cap.add("b", _frame("b", 40), start + 40 * period)
     assert cap.complete({"a", "b"})
     in_window = range(0, int(1e9 // period) + 1)
