@@ -1,5 +1,5 @@
 """``ergotrack analyze REC [--station FILE] [--methods rula,reba,...] [--json FILE]
-[--sensor ID] [--person ID] [--start S] [--end S] [--postures DIR]``.
+[--sensor ID] [--person ID | --truth-person NAME] [--start S] [--end S] [--postures DIR]``.
 
 The command is a thin shell around :func:`ergonomics.analysis.analyze_series`: it loads the
 skeleton series (:func:`load_series`), the station file, runs the analysis, prints a rich
@@ -67,12 +67,12 @@ def _truth_person(
     start_s: float | None,
     end_s: float | None,
 ) -> LoadedSeries:
-    """The ground truth of ``person`` (asked for by naming a true person, not a tracking id)."""
+    """The ground truth of ``person`` (asked for by ``--truth-person``, scoring only)."""
     if rec.truth is None or person not in rec.truth.persons:
         known = ", ".join(rec.truth.persons) if rec.truth is not None else "none"
         raise ValidationError(
-            f"{path}: --person {person!r} is neither a tracking id (a number) nor a "
-            f"ground-truth person (known: {known})"
+            f"{path}: --truth-person {person!r} is not a ground-truth person of the recording "
+            f"(known: {known})"
         )
     truth = rec.truth.persons[person]
     first = [int(s.timestamp_ns[0]) for s in rec.streams.values() if s.n_frames]
@@ -85,6 +85,7 @@ def load_series(
     *,
     sensor: str | None = None,
     person: str | None = None,
+    truth_person: str | None = None,
     start_s: float | None = None,
     end_s: float | None = None,
 ) -> LoadedSeries:
@@ -93,9 +94,10 @@ def load_series(
     ``.npz`` files hold ``timestamp_ns``, ``positions``, ``states`` (and optionally
     ``orientations``) arrays in the world frame (+y up). Anything else is read with
     ``tracking.recording.read_recording``: the body of ``sensor`` (default: the only sensor, or
-    every sensor) with tracking id ``person`` (a number; default: the longest track), or the
-    ground truth of ``person`` when it names a true person. The fused sensor ``fusion`` and
-    ground truth are in the world frame; a camera's stream uses its floor clip plane.
+    every sensor) with tracking id ``person`` (a number; default: the longest track), or, for
+    scoring against the simulator, the ground truth of ``truth_person``. The fused sensor
+    ``fusion`` and ground truth are in the world frame; a camera's stream uses its floor clip
+    plane.
     ``start_s``/``end_s`` cut a window, in seconds from the recording's first frame.
     """
     if path.suffix == ".npz":
@@ -115,8 +117,15 @@ def load_series(
     rec = read_recording(path)
     if sensor is not None and sensor not in rec.streams:
         raise ValidationError(f"{path}: no sensor {sensor!r}; sensors: {', '.join(rec.streams)}")
+    if truth_person is not None:
+        if person is not None:
+            raise ValidationError("give --person (a tracking id) or --truth-person, not both")
+        return _truth_person(rec, truth_person, path, sensor, start_s, end_s)
     if person is not None and not person.isdigit():
-        return _truth_person(rec, person, path, sensor, start_s, end_s)
+        raise ValidationError(
+            f"{path}: --person {person!r} is not a tracking id (a number); a simulated "
+            f"person's ground truth is --truth-person {person}"
+        )
     streams = [rec.streams[sensor]] if sensor is not None else list(rec.streams.values())
     candidates = [
         (stream, tid, track)
@@ -239,6 +248,7 @@ def analyze(
     *,
     sensor: str | None = None,
     person: str | None = None,
+    truth_person: str | None = None,
     start_s: float | None = None,
     end_s: float | None = None,
     postures_dir: Path | None = None,
@@ -252,7 +262,10 @@ def analyze(
 
     names = check_methods([m for m in methods.split(",")])
     st = load_station(station) if station is not None else StationInput()
-    loaded = load_series(rec, sensor=sensor, person=person, start_s=start_s, end_s=end_s)
+    loaded = load_series(
+        rec, sensor=sensor, person=person, truth_person=truth_person, start_s=start_s,
+        end_s=end_s,
+    )  # fmt: skip
     result = analyze_series(
         loaded.series, st, methods=names, up=loaded.up, floor_offset_m=loaded.floor_offset_m,
         up_source=loaded.frame,
@@ -284,7 +297,12 @@ def analyze_command(
         None, "--sensor", help="Sensor of the recording (e.g. fusion, kinect-1)."
     ),
     person: str | None = typer.Option(
-        None, "--person", help="Tracking id (fused person id), or a ground-truth person name."
+        None, "--person", help="Tracking id (the fused person id; default: the longest track)."
+    ),
+    truth_person: str | None = typer.Option(
+        None,
+        "--truth-person",
+        help="Analyse a simulated recording's ground truth of this person (for scoring).",
     ),
     start_s: float | None = typer.Option(
         None, "--start", help="Window start, s from the recording's first frame."
@@ -305,6 +323,7 @@ def analyze_command(
             json_out,
             sensor=sensor,
             person=person,
+            truth_person=truth_person,
             start_s=start_s,
             end_s=end_s,
             postures_dir=postures_dir,

@@ -92,8 +92,12 @@ def test_camera_space_and_ground_truth_sources(fused: Path) -> None:
     assert result.exit_code == 0, result.output
     assert f"camera space of {best} (floor clip plane)" in result.output
     result = runner.invoke(
-        app, ["analyze", str(fused), "--person", "worker-1", "--end", "9", "--methods", "owas"]
+        app,
+        ["analyze", str(fused), "--truth-person", "worker-1", "--end", "9", "--methods", "owas"],
     )
     assert result.exit_code == 0 and "world (ground truth)" in result.output
-    result = runner.invoke(app, ["analyze", str(fused), "--person", "nobody"])
-    assert result.exit_code == 2 and "neither a tracking id" in result.output
+    # The ground truth only when a flag named for it asks: a name is not a tracking id.
+    result = runner.invoke(app, ["analyze", str(fused), "--person", "worker-1"])
+    assert result.exit_code == 2 and "--truth-person worker-1" in result.output
+    result = runner.invoke(app, ["analyze", str(fused), "--truth-person", "nobody"])
+    assert result.exit_code == 2 and "not a ground-truth person" in result.output
