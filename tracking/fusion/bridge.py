@@ -112,15 +112,18 @@ def bridge(
     ``dt_s`` apart (module docstring)."""
     c = config or BridgeConfig()
     x = np.array(positions, dtype=np.float64, copy=True)
-    t_n = x.shape[0]
+    t_n, p_n = x.shape[:2]
     bridged = np.zeros(x.shape[:-1], dtype=bool)
     sigma = np.full(x.shape[:-1], np.nan)
-    if t_n == 0 or x.shape[1] == 0:
+    if t_n == 0 or p_n == 0:
+        return Bridged(x, bridged, sigma)
+    fin_all = lastaxis.all_finite(x)  # (T, P, 25)
+    # Only the instants with a person present and a joint missing can change: the spreading
+    # below works on those rows alone, whole bones at a time.
+    tt, pp = np.nonzero(np.asarray(present, dtype=bool) & ~fin_all.all(axis=-1))
+    if tt.size == 0:
         return Bridged(x, bridged, sigma)
     yaw = heading(x)
-    undo = -np.nan_to_num(yaw)
-    turn = np.nan_to_num(yaw)
-    idx = np.arange(t_n)[:, None]
     max_gap = c.max_gap_s / dt_s
     max_hold = c.max_hold_s / dt_s
     # Each bone's unit direction in the person's frame, where both its joints are estimated.
@@ -128,17 +131,19 @@ def bridge(
     n = lastaxis.norm(d)
     known = np.isfinite(n) & (n > 1e-9)
     with np.errstate(invalid="ignore", divide="ignore"):
-        local = _rotate_y(d / n[..., None], undo[..., None])
-    prev = np.maximum.accumulate(np.where(known, idx[..., None], -1), axis=0)
-    nxt = np.minimum.accumulate(np.where(known, idx[..., None], t_n)[::-1], axis=0)[::-1]
+        local = _rotate_y(d / n[..., None], -np.nan_to_num(yaw)[..., None])
+    idx = np.arange(t_n)[:, None, None]
+    prev = np.maximum.accumulate(np.where(known, idx, -1), axis=0)[tt, pp]  # (N, 24)
+    nxt = np.minimum.accumulate(np.where(known, idx, t_n)[::-1], axis=0)[::-1][tt, pp]
     has_prev, has_next = prev >= 0, nxt < t_n
     gap = np.where(has_prev & has_next, nxt - prev, np.inf)
-    to_prev = np.where(has_prev, idx[..., None] - prev, np.inf)
-    to_next = np.where(has_next, nxt - idx[..., None], np.inf)
+    to_prev = np.where(has_prev, tt[:, None] - prev, np.inf)
+    to_next = np.where(has_next, nxt - tt[:, None], np.inf)
     both = gap <= max_gap
     one = ~both & (np.minimum(to_prev, to_next) <= max_hold)
-    u_prev = np.take_along_axis(local, np.clip(prev, 0, t_n - 1)[..., None], axis=0)
-    u_next = np.take_along_axis(local, np.clip(nxt, 0, t_n - 1)[..., None], axis=0)
+    b_all = np.arange(len(BONES))[None]
+    u_prev = local[np.clip(prev, 0, t_n - 1), pp[:, None], b_all]  # (N, 24, 3)
+    u_next = local[np.clip(nxt, 0, t_n - 1), pp[:, None], b_all]
     with np.errstate(invalid="ignore", divide="ignore"):
         f = np.where(both, to_prev / gap, 0.0)[..., None]
     blend = np.where(
@@ -147,33 +152,35 @@ def bridge(
         np.where((to_prev <= to_next)[..., None], u_prev, u_next),
     )
     bl = lastaxis.norm(blend)
-    usable = (both | one) & np.isfinite(bl) & (bl > 1e-6)
+    length = np.asarray(bones, dtype=np.float64)[pp]  # (N, 24)
+    can = (both | one) & np.isfinite(bl) & (bl > 1e-6) & np.isfinite(length)
     with np.errstate(invalid="ignore", divide="ignore"):
-        world_dir = _rotate_y(blend / bl[..., None], turn[..., None])  # parent -> child
+        world_dir = _rotate_y(blend / bl[..., None], np.nan_to_num(yaw)[tt, pp][:, None])
+    step = length[..., None] * world_dir  # (N, 24, 3): parent -> child
     near = np.minimum(to_prev, to_next) * dt_s
+    xr = x[tt, pp]  # (N, 25, 3)
+    fin = fin_all[tt, pp]
+    br = np.zeros(fin.shape, dtype=bool)
+    sr = np.full(fin.shape, np.nan)
     # Outwards from whatever is estimated, along the bones in either direction: a hidden
-    # pelvis from the spine above it, a hidden foot from its ankle.
+    # pelvis from the spine above it, a hidden foot from its ankle. Bones in their order,
+    # the parent side first, each sweep seeing what the earlier bones put.
     for _ in range(len(BONES)):
         grew = False
         for b, (q, j) in enumerate(BONES.tolist()):
             for src, dst, sign in ((q, j, 1.0), (j, q, -1.0)):
-                want = (
-                    present
-                    & usable[:, :, b]
-                    & ~lastaxis.all_finite(x[:, :, dst])
-                    & lastaxis.all_finite(x[:, :, src])
-                    & np.isfinite(bones[:, b])[None]
-                )
-                if not want.any():
+                rows = np.flatnonzero(can[:, b] & fin[:, src] & ~fin[:, dst])
+                if rows.size == 0:
                     continue
-                put = x[:, :, src] + sign * bones[None, :, b, None] * world_dir[:, :, b]
-                x[:, :, dst] = np.where(want[..., None], put, x[:, :, dst])
-                bridged[:, :, dst] |= want
-                s_src = np.where(bridged[:, :, src], np.nan_to_num(sigma[:, :, src]), 0.0)
-                sigma[:, :, dst] = np.where(
-                    want, s_src + c.sigma0 + c.sigma_rate * near[:, :, b], sigma[:, :, dst]
-                )
+                xr[rows, dst] = xr[rows, src] + sign * step[rows, b]
+                fin[rows, dst] = True
+                br[rows, dst] = True
+                s_src = np.where(br[rows, src], sr[rows, src], 0.0)
+                sr[rows, dst] = s_src + c.sigma0 + c.sigma_rate * near[rows, b]
                 grew = True
         if not grew:
             break
+    x[tt, pp] = xr
+    bridged[tt, pp] = br
+    sigma[tt, pp] = sr
     return Bridged(x, bridged, sigma)
