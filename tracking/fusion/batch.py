@@ -23,8 +23,10 @@ the number of numpy calls per tick. Here each stage works on whole blocks
    neighbouring frames must hold the body, no gap over ``max_gap_ns``);
 5. weighed (:func:`~tracking.fusion.baselines.weigh`; occlusion from the same instant's
    torsos combined without it, at the instants with two persons or more) and combined
-   (:func:`~tracking.fusion.combine.combine`), in blocks of ``block_ticks`` instants to bound
-   the memory.
+   (:func:`~tracking.fusion.combine.combine`), in blocks of ``block_ticks`` instants (10 s by
+   default): every step is per instant, so the blocks change nothing but the memory, and
+   blocks that stay in the processor's cache cost about half the CPU time of one 60 s block
+   (its arrays of sensors x instants x persons x joints are fresh pages each time).
 
 The result, :class:`Measurements`, is what the smoother (:mod:`~tracking.fusion.smoother`)
 and the kinematic body (:mod:`~tracking.fusion.kinematic`) take.
@@ -440,7 +442,7 @@ def measure(
     period_ns: int = KINECT2_PERIOD_NS,
     issues: IssueLog | None = None,
     keep_views: bool = False,
-    block_ticks: int = 1800,
+    block_ticks: int = 300,
 ) -> Measurements:
     """The combined views of ``recording`` every ``period_ns`` over its time span (reference
     clock; the instants of :func:`~tracking.fusion.offline.fuse_frames`). Sensors without a

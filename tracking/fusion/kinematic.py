@@ -14,8 +14,10 @@ with both joints. The median shrugs off the instants where a view's error pulls 
 It is solved, vectorised over all frames and persons, by ``passes`` Gauss-Newton (SQP)
 steps on the equality-constrained problem: with the constraints linearised at ``x``
 (``J`` their 24 x 75 Jacobian, ``c`` their values), the step solves the KKT system
-``(J W^-1 J') lambda = c - J (x - y)``, ``x <- y - W^-1 J' lambda`` (one batched 24 x 24
-solve per frame; Nocedal & Wright, "Numerical Optimization", 2006, sec. 18.1), then
+``(J W^-1 J') lambda = c - J (x - y)``, ``x <- y - W^-1 J' lambda`` (Nocedal & Wright,
+"Numerical Optimization", 2006, sec. 18.1; the 24 x 24 matrix is non-zero only for bones that
+share a joint, and eliminating the bones from the limbs' ends inwards factorises it without
+fill-in, so all frames are solved together in a few vector operations per bone), then
 ``projections`` Newton steps back onto the lengths alone (the same system with ``x - y``
 left out: the minimum-``W``-norm correction), which leave every bone at its length to
 rounding. Against the reference, ``scipy.optimize.minimize(method="SLSQP")`` per frame on
@@ -45,19 +47,100 @@ _C = BONES[:, 1]
 _SIGNED = np.zeros((len(BONES), N_JOINTS))
 _SIGNED[np.arange(len(BONES)), _C] = 1.0
 _SIGNED[np.arange(len(BONES)), _P] = -1.0
-#: The off-diagonal non-zero entries of ``A diag(1/w) A'``: bone pairs ``(a, b)``, ``a != b``,
+#: The off-diagonal non-zero entries of ``A diag(1/w) A'``: bone pairs ``(a, b)``, ``a < b``,
 #: sharing joint ``j`` (two bones share at most one), with the sign ``A_aj A_bj``.
 _PAIRS = [
-    (a, b, j, _SIGNED[a, j] * _SIGNED[b, j])
+    (int(a), int(b), j, float(_SIGNED[a, j] * _SIGNED[b, j]))
     for j in range(N_JOINTS)
     for a in np.flatnonzero(_SIGNED[:, j])
     for b in np.flatnonzero(_SIGNED[:, j])
-    if a != b
+    if a < b
 ]
 _PAIR_A = np.array([p[0] for p in _PAIRS])
 _PAIR_B = np.array([p[1] for p in _PAIRS])
 _PAIR_J = np.array([p[2] for p in _PAIRS])
 _PAIR_SIGN = np.array([p[3] for p in _PAIRS])
+
+
+@dataclass(frozen=True)
+class _Pivot:
+    """One step of the bones' elimination: bone ``k``; ``later`` its neighbours not yet
+    eliminated (they share one joint, so they are neighbours of each other: no fill);
+    ``edge`` the pair index of ``(k, later[i])``; ``fill_a``/``fill_b`` positions in
+    ``later`` of each pair among them, ``fill`` that pair's index."""
+
+    k: int
+    later: npt.NDArray[np.intp]
+    edge: npt.NDArray[np.intp]
+    fill_a: npt.NDArray[np.intp]
+    fill_b: npt.NDArray[np.intp]
+    fill: npt.NDArray[np.intp]
+
+
+def _elimination() -> tuple[_Pivot, ...]:
+    """A perfect elimination order of the bones' adjacency (bones adjacent when they share a
+    joint; the line graph of a tree is chordal): a bone at a joint no other remaining bone
+    touches goes first, so that the bones left beside it all share its other joint."""
+    pair = {(a, b): e for e, (a, b, _, _) in enumerate(_PAIRS)} | {
+        (b, a): e for e, (a, b, _, _) in enumerate(_PAIRS)
+    }
+    nbrs = {k: {b for (a, b) in pair if a == k} for k in range(len(BONES))}
+    left = set(range(len(BONES)))
+    steps = []
+    while left:
+        k = min(
+            b for b in left
+            if any(not ((_SIGNED[sorted(left - {b})][:, j] != 0).any()) for j in BONES[b])
+        )  # fmt: skip
+        later = sorted(nbrs[k] & left - {k})
+        fa, fb = np.triu_indices(len(later), 1)
+        steps.append(
+            _Pivot(
+                k=k,
+                later=np.array(later, dtype=np.intp),
+                edge=np.array([pair[k, i] for i in later], dtype=np.intp),
+                fill_a=fa.astype(np.intp),
+                fill_b=fb.astype(np.intp),
+                fill=np.array(
+                    [pair[later[a], later[b]] for a, b in zip(fa, fb, strict=True)], dtype=np.intp
+                ),
+            )
+        )
+        left.remove(k)
+    return tuple(steps)
+
+
+_ELIMINATION = _elimination()
+
+
+def _solve_bones(diag: FloatArray, off: FloatArray, rhs: FloatArray) -> FloatArray:
+    """``(N, 24)`` the solutions of ``M lambda = rhs`` for symmetric positive definite ``M``
+    with the bones' sparsity: ``diag`` ``(N, 24)`` its diagonal, ``off`` ``(N, n_pairs)``
+    its entries at :data:`_PAIRS`. An ``L D L'`` factorisation in the order of
+    :data:`_ELIMINATION`, which makes no fill-in: a few vector operations per bone instead of
+    a dense 24 x 24 solve per frame."""
+    d = diag.copy()
+    o = off.copy()
+    y = rhs.copy()
+    mult = []
+    for p in _ELIMINATION:
+        if p.later.size == 0:
+            mult.append(np.zeros((d.shape[0], 0)))
+            continue
+        e = o[:, p.edge]  # (N, n): M[k, later]
+        m = e / d[:, p.k, None]  # L[later, k]
+        d[:, p.later] -= m * e
+        if p.fill.size:
+            o[:, p.fill] -= m[:, p.fill_a] * e[:, p.fill_b]
+        y[:, p.later] -= m * y[:, p.k, None]
+        mult.append(m)
+    y /= d
+    for p, m in zip(reversed(_ELIMINATION), reversed(mult), strict=True):
+        if p.later.size:
+            y[:, p.k] -= lastaxis.dot(m, y[:, p.later])
+    return y
+
+
 BONE_NAMES: tuple[str, ...] = tuple(f"{JOINT_NAMES[p]}-{JOINT_NAMES[c]}" for p, c in BONES)
 
 
@@ -114,7 +197,6 @@ def fit_body(
     inv_w = inv_w[rows]
     target = target[rows]
     tgt = np.where(active, target, 0.0)
-    eye = np.eye(len(BONES), dtype=bool)
     for k in range(c.passes + c.projections):
         optimise = k < c.passes  # then: back onto the lengths only (a Newton projection)
         d = x[:, _C] - x[:, _P]  # (N, 24, 3)
@@ -126,15 +208,15 @@ def fit_body(
         r = x - y0 if optimise else np.zeros_like(x)
         jr = lastaxis.dot(u, r[:, _C] - r[:, _P])  # (N, 24)
         # M = J W^-1 J' = (A diag(1/w) A') * (u_a . u_b), A the signed bone-joint incidence:
-        # non-zero only for pairs of bones that share a joint (written out, not a matmul).
-        m = np.zeros((x.shape[0], len(BONES), len(BONES)))
-        m[:, _PAIR_A, _PAIR_B] = (
-            _PAIR_SIGN * inv_w[:, _PAIR_J] * lastaxis.dot(u[:, _PAIR_A], u[:, _PAIR_B])
+        # non-zero only for pairs of bones that share a joint, and 1 on the diagonal of a
+        # bone not held.
+        off = np.where(
+            act[:, _PAIR_A] & act[:, _PAIR_B],
+            _PAIR_SIGN * inv_w[:, _PAIR_J] * lastaxis.dot(u[:, _PAIR_A], u[:, _PAIR_B]),
+            0.0,
         )
-        m = np.where(act[:, :, None] & act[:, None, :], m, 0.0)
-        # The diagonal: both ends of the bone (u . u = 1), 1 for a bone not held.
-        m[:, eye] = np.where(act, inv_w[:, _P] + inv_w[:, _C], 1.0)
-        lam = np.linalg.solve(m, np.where(act, con - jr, 0.0)[..., None])[..., 0]
+        diag = np.where(act, inv_w[:, _P] + inv_w[:, _C], 1.0)
+        lam = _solve_bones(diag, off, np.where(act, con - jr, 0.0))
         jt = np.matmul(_SIGNED.T, lam[..., None] * u)  # (N, 25, 3): J' lambda
         x = x - r - inv_w[..., None] * jt
     out = y.copy()

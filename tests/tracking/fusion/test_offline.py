@@ -349,3 +349,14 @@ def test_a_front_rear_decision_changes_only_where_the_labels_jump() -> None:
     assert rear[:walk].all(), "walking away from the camera was not taken for a rear view"
     assert rear[walk : walk + stand].all(), "standing still turned the person round"
     np.testing.assert_array_equal(rear[walk + stand :], angle[walk + stand :] < np.pi / 2)
+
+
+def test_measurement_blocks_change_nothing(three_persons: Recording) -> None:
+    """Every step of the batch combination is per instant: blocks of any length (here
+    shorter than a second, with persons occluding each other) give the same arrays."""
+    c2w = registration(three_persons)
+    whole = measure(three_persons, c2w, block_ticks=10_000)
+    short = measure(three_persons, c2w, block_ticks=7)
+    assert whole.person_id.shape[0] == 3
+    for name in ("present", "positions", "weight", "confidence", "states", "orientations"):
+        np.testing.assert_array_equal(getattr(short, name), getattr(whole, name), err_msg=name)
