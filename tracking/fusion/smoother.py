@@ -133,45 +133,51 @@ def smooth(
         xf[t], vf[t] = x, v
         pf[0, t], pf[1, t], pf[2, t] = pxx, pxv, pvv
     forward = np.where(measured[..., None], xf, np.nan)
-    # Backward: RTS within segments, extrapolation backwards before a segment's start.
+    # Backward: RTS within segments, extrapolation backwards before a segment's start. The
+    # gains and masks depend on the forward pass only: computed for all instants at once,
+    # the loop is left with the recursion itself.
     xs = xf.copy()
     vs = vf.copy()
     ps = pf.copy()
+    a, b, cc = pf[0, :-1], pf[1, :-1], pf[2, :-1]  # (T - 1, ...): P_t|t
+    aa, bb, c2 = pp[0, 1:], pp[1, 1:], pp[2, 1:]  # P_t+1|t
+    joined = ~restart[1:] & lastaxis.all_finite(xf[:-1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        det = aa * c2 - bb * bb
+        u1, u2 = a + b * dt_s, b + cc * dt_s
+        k11 = (u1 * c2 - b * bb) / det
+        k12 = (b * aa - u1 * bb) / det
+        k21 = (u2 * c2 - cc * bb) / det
+        k22 = (cc * aa - u2 * bb) / det
+    g11, g12, g21, g22 = k11[..., None], k12[..., None], k21[..., None], k22[..., None]
+    own = np.where(np.isfinite(a), a, np.inf)
+    may_back = ~joined & ~measured[:-1]
     for t in range(t_n - 2, -1, -1):
         x1, v1 = xs[t + 1], vs[t + 1]
         s11, s12, s22 = ps[0, t + 1], ps[1, t + 1], ps[2, t + 1]
-        a, b, cc = pf[0, t], pf[1, t], pf[2, t]
-        aa, bb, c2 = pp[0, t + 1], pp[1, t + 1], pp[2, t + 1]
-        joined = ~restart[t + 1] & lastaxis.all_finite(xf[t])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            det = aa * c2 - bb * bb
-            u1, u2 = a + b * dt_s, b + cc * dt_s
-            k11 = (u1 * c2 - b * bb) / det
-            k12 = (b * aa - u1 * bb) / det
-            k21 = (u2 * c2 - cc * bb) / det
-            k22 = (cc * aa - u2 * bb) / det
         dx = x1 - xp_all[t + 1]
         dv = v1 - vp_all[t + 1]
-        d11, d12, d22 = s11 - aa, s12 - bb, s22 - c2
-        rx = xf[t] + k11[..., None] * dx + k12[..., None] * dv
-        rv = vf[t] + k21[..., None] * dx + k22[..., None] * dv
-        r11 = a + k11 * k11 * d11 + 2 * k11 * k12 * d12 + k12 * k12 * d22
-        r12 = b + k11 * k21 * d11 + (k11 * k22 + k12 * k21) * d12 + k12 * k22 * d22
-        r22 = cc + k21 * k21 * d11 + 2 * k21 * k22 * d12 + k22 * k22 * d22
+        d11, d12, d22 = s11 - aa[t], s12 - bb[t], s22 - c2[t]
+        rx = xf[t] + g11[t] * dx + g12[t] * dv
+        rv = vf[t] + g21[t] * dx + g22[t] * dv
+        e11, e12, e21, e22 = k11[t], k12[t], k21[t], k22[t]
+        r11 = a[t] + e11 * e11 * d11 + 2 * e11 * e12 * d12 + e12 * e12 * d22
+        r12 = b[t] + e11 * e21 * d11 + (e11 * e22 + e12 * e21) * d12 + e12 * e22 * d22
+        r22 = cc[t] + e21 * e21 * d11 + 2 * e21 * e22 * d12 + e22 * e22 * d22
         # Backwards from t + 1 (no measurement before it in its segment): x - v dt.
         bx = x1 - v1 * dt_s
         b11 = s11 - 2 * dt_s * s12 + dt_s**2 * s22 + qxx
         b12 = s12 - dt_s * s22 - qxv
         b22 = s22 + qvv
-        own = np.where(np.isfinite(a), a, np.inf)
-        back = ~joined & lastaxis.all_finite(x1) & (b11 < own) & ~measured[t]
-        j = joined[..., None]
+        jn = joined[t]
+        back = may_back[t] & lastaxis.all_finite(x1) & (b11 < own[t])
+        j = jn[..., None]
         bk = back[..., None]
         xs[t] = np.where(j, rx, np.where(bk, bx, xf[t]))
         vs[t] = np.where(j, rv, np.where(bk, v1, vf[t]))
-        ps[0, t] = np.where(joined, r11, np.where(back, b11, a))
-        ps[1, t] = np.where(joined, r12, np.where(back, b12, b))
-        ps[2, t] = np.where(joined, r22, np.where(back, b22, cc))
+        ps[0, t] = np.where(jn, r11, np.where(back, b11, a[t]))
+        ps[1, t] = np.where(jn, r12, np.where(back, b12, b[t]))
+        ps[2, t] = np.where(jn, r22, np.where(back, b22, cc[t]))
     with np.errstate(invalid="ignore"):
         sigma = np.sqrt(np.maximum(ps[0], 0.0))
         ok = lastaxis.all_finite(xs) & (sigma <= c.max_sigma_m)
