@@ -107,6 +107,8 @@ def smooth(
     v = np.zeros((*shape, 3))
     pxx, pxv, pvv = np.zeros(shape), np.zeros(shape), np.zeros(shape)
     unseen = np.full(shape, np.inf)
+    flat = measured.reshape(t_n, -1)
+    every, some = flat.all(axis=1).tolist(), flat.any(axis=1).tolist()
     for t in range(t_n):
         xp = x + v * dt_s
         pxx_p = pxx + 2 * dt_s * pxv + dt_s**2 * pvv + qxx
@@ -116,7 +118,13 @@ def smooth(
         m = measured[t]
         xp_all[t], vp_all[t] = xp, v
         pp[0, t], pp[1, t], pp[2, t] = pxx_p, pxv_p, pvv_p
-        if m.any():
+        if every[t]:  # the usual instant: no joint to predict through
+            x, v, pxx, pxv, pvv, fresh = kalman_step(
+                x, v, pxx, pxv, pvv, z[t], r[t], dt, fc, g, unseen=unseen
+            )
+            restart[t] = fresh
+            unseen = np.zeros(shape)
+        elif some[t]:
             xn, vn, axx, axv, avv, fresh = kalman_step(
                 x, v, pxx, pxv, pvv, z[t], r[t], dt, fc, g, unseen=unseen
             )
@@ -152,6 +160,7 @@ def smooth(
     g11, g12, g21, g22 = k11[..., None], k12[..., None], k21[..., None], k22[..., None]
     own = np.where(np.isfinite(a), a, np.inf)
     may_back = ~joined & ~measured[:-1]
+    all_joined = joined.reshape(max(t_n - 1, 0), -1).all(axis=1).tolist()
     for t in range(t_n - 2, -1, -1):
         x1, v1 = xs[t + 1], vs[t + 1]
         s11, s12, s22 = ps[0, t + 1], ps[1, t + 1], ps[2, t + 1]
@@ -164,6 +173,10 @@ def smooth(
         r11 = a[t] + e11 * e11 * d11 + 2 * e11 * e12 * d12 + e12 * e12 * d22
         r12 = b[t] + e11 * e21 * d11 + (e11 * e22 + e12 * e21) * d12 + e12 * e22 * d22
         r22 = cc[t] + e21 * e21 * d11 + 2 * e21 * e22 * d12 + e22 * e22 * d22
+        if all_joined[t]:  # the usual instant: every joint within its segment
+            xs[t], vs[t] = rx, rv
+            ps[0, t], ps[1, t], ps[2, t] = r11, r12, r22
+            continue
         # Backwards from t + 1 (no measurement before it in its segment): x - v dt.
         bx = x1 - v1 * dt_s
         b11 = s11 - 2 * dt_s * s12 + dt_s**2 * s22 + qxx
