@@ -108,7 +108,8 @@ def smooth(
     pxx, pxv, pvv = np.zeros(shape), np.zeros(shape), np.zeros(shape)
     unseen = np.full(shape, np.inf)
     flat = measured.reshape(t_n, -1)
-    every, some = flat.all(axis=1).tolist(), flat.any(axis=1).tolist()
+    every = [bool(b) for b in np.asarray(flat.all(axis=1))]
+    some = [bool(b) for b in np.asarray(flat.any(axis=1))]
     for t in range(t_n):
         xp = x + v * dt_s
         pxx_p = pxx + 2 * dt_s * pxv + dt_s**2 * pvv + qxx
@@ -160,7 +161,7 @@ def smooth(
     g11, g12, g21, g22 = k11[..., None], k12[..., None], k21[..., None], k22[..., None]
     own = np.where(np.isfinite(a), a, np.inf)
     may_back = ~joined & ~measured[:-1]
-    all_joined = joined.reshape(max(t_n - 1, 0), -1).all(axis=1).tolist()
+    all_joined = [bool(b) for b in np.asarray(joined.reshape(max(t_n - 1, 0), -1).all(axis=1))]
     for t in range(t_n - 2, -1, -1):
         x1, v1 = xs[t + 1], vs[t + 1]
         s11, s12, s22 = ps[0, t + 1], ps[1, t + 1], ps[2, t + 1]
