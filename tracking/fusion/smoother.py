@@ -31,6 +31,7 @@ The loops run over instants; each step is vectorised over persons x joints.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -107,7 +108,7 @@ def smooth(
     v = np.zeros((*shape, 3))
     pxx, pxv, pvv = np.zeros(shape), np.zeros(shape), np.zeros(shape)
     unseen = np.full(shape, np.inf)
-    flat = measured.reshape(t_n, -1)
+    flat = measured.reshape(t_n, math.prod(shape))
     every = [bool(b) for b in np.asarray(flat.all(axis=1))]
     some = [bool(b) for b in np.asarray(flat.any(axis=1))]
     for t in range(t_n):
@@ -161,7 +162,8 @@ def smooth(
     g11, g12, g21, g22 = k11[..., None], k12[..., None], k21[..., None], k22[..., None]
     own = np.where(np.isfinite(a), a, np.inf)
     may_back = ~joined & ~measured[:-1]
-    all_joined = [bool(b) for b in np.asarray(joined.reshape(max(t_n - 1, 0), -1).all(axis=1))]
+    flat = joined.reshape(joined.shape[0], math.prod(shape))
+    all_joined = [bool(b) for b in np.asarray(flat.all(axis=1))]
     for t in range(t_n - 2, -1, -1):
         x1, v1 = xs[t + 1], vs[t + 1]
         s11, s12, s22 = ps[0, t + 1], ps[1, t + 1], ps[2, t + 1]

@@ -360,3 +360,14 @@ def test_measurement_blocks_change_nothing(three_persons: Recording) -> None:
     assert whole.person_id.shape[0] == 3
     for name in ("present", "positions", "weight", "confidence", "states", "orientations"):
         np.testing.assert_array_equal(getattr(short, name), getattr(whole, name), err_msg=name)
+
+
+@pytest.mark.parametrize(("t_n", "p_n"), [(0, 2), (1, 2), (3, 0)])
+def test_smoother_takes_empty_and_single_instant_input(t_n: int, p_n: int) -> None:
+    rng = np.random.default_rng(t_n)
+    z = rng.normal(0.0, 0.3, (t_n, p_n, N_JOINTS, 3))
+    out = smooth(z, np.full(z.shape[:-1], 1e-4), DT)
+    assert out.positions.shape == z.shape and out.sigma.shape == z.shape[:-1]
+    # A single measurement starts the joint there, with the measurement's spread.
+    np.testing.assert_array_equal(out.positions, z)
+    np.testing.assert_allclose(out.sigma, 0.01)
