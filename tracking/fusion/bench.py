@@ -38,8 +38,9 @@ Timing
     fusing) for the six-sensor one-worker run, and for ten sensors x six persons (the
     synthetic ring of :mod:`~tracking.fusion.synthetic`: no simulator preset has six
     workers); numpy on one core. ``offline_seconds_per_hour``: CPU seconds of this process to
-    fuse an hour of recording offline, six sensors x one and x two persons (first seed,
-    default error model), beside the same for the live engine driven tick by tick.
+    fuse an hour of recording offline (the least of three runs), six sensors x one and x two
+    persons (first seed, default error model), beside the same for the live engine driven tick
+    by tick (one run).
 
 Bones
     ``bone_sd_mm``: per person and bone the standard deviation of the fused bone length over
@@ -92,6 +93,8 @@ ABLATIONS: Final = ("ours_unbridged", "ours_long_bridge")
 #: ``ours_long_bridge``: the longest gap bridged from both sides and hold from one (s).
 LONG_BRIDGE_S: Final = (3.0, 1.0)
 SECONDS: Final = 60.0
+#: Runs of the offline path whose least CPU time is its cost.
+OFFLINE_REPEATS: Final = 3
 
 
 def truth_registration(rec: Recording) -> tuple[dict[str, FloatArray], dict[str, ClockModel]]:
@@ -208,11 +211,15 @@ def evaluate(
             extra["bone_sd_mm"]["ours_causal"] = _bone_sd_mm(track)
             if seconds:
                 extra["cpu_seconds_per_hour"]["tick_by_tick"] = cpu / seconds * 3600
-    c0 = time.process_time()
-    off = fuse_offline(rec, c2w, clocks, FusionConfig(align=align))
-    cpu = time.process_time() - c0
+    # The offline cost is the least of OFFLINE_REPEATS runs (as timeit takes it: what is
+    # above it is other processes' interference, not the method's cost).
+    cpus = []
+    for _ in range(OFFLINE_REPEATS if seconds else 1):
+        c0 = time.process_time()
+        off = fuse_offline(rec, c2w, clocks, FusionConfig(align=align))
+        cpus.append(time.process_time() - c0)
     if seconds:
-        extra["cpu_seconds_per_hour"]["offline"] = cpu / seconds * 3600
+        extra["cpu_seconds_per_hour"]["offline"] = min(cpus) / seconds * 3600
     track = [
         {int(off.person_id[p]): off.positions[t, p] for p in np.flatnonzero(off.present[t])}
         for t in range(off.t_ns.shape[0])
