@@ -72,7 +72,12 @@ the sheet figures grow as the tracking error shrinks; ``fused_bias_only`` and
 only the task's constant offset of each fused joint (its median error over the task's
 observed frames: the slow, per-worker and per-view bias that no filtering in time removes), or
 plus only the rest (jitter, glitches, the pose-dependent error): which of the two the sheet's
-distance from the truth comes from. The ``static`` part is the literature's
+distance from the truth comes from. ``fused_worker_offset_removed`` is the fused skeleton less
+the worker's own constant offset of each joint in the body frame (its median error over every
+observed frame of the recording, :func:`remove_worker_offset`): the ceiling of any per-worker
+calibration (a reference stance, the worker's stature and bone lengths), which can at best
+learn one offset per worker and joint, where ``fused_bias_only`` keeps a separate one per task
+(the part that moves with the view and the posture). The ``static`` part is the literature's
 static test (:mod:`ergonomics.static_bench`).
 """
 
@@ -134,6 +139,7 @@ SOURCES: Final = (
     *(f"fused_error_x{k:g}" for k in ERROR_SCALES),
     "fused_bias_only",
     "fused_noise_only",
+    "fused_worker_offset_removed",
 )
 ORACLES: Final = SOURCES[2:]
 #: Suffix of the tallies whose truth sheet covers the whole task, observed or not.
@@ -447,6 +453,10 @@ def compare_sheets(sk: Any, windows: Sequence[TaskWindowSpec]) -> dict[str, Shee
     tallies = {key: SheetTally() for key in ALL_KEYS}
     ts = sk.timestamp_ns
     rel = ts / 1e9  # the script's times are on the reference clock, from 0
+    calibrated = {
+        person: remove_worker_offset(sk.truth[person], sk.fused[person][0], sk.observed[person])
+        for person in sk.fused
+    }
     for win in windows:
         person = win.person
         inside = (rel >= win.start_s) & (rel < win.end_s)
@@ -477,6 +487,7 @@ def compare_sheets(sk: Any, windows: Sequence[TaskWindowSpec]) -> dict[str, Shee
             pos = np.array(fused_pos)
             pos[a:b] = part
             raw[key] = (pos, fused_states)
+        raw["fused_worker_offset_removed"] = (calibrated[person], fused_states)
         dt = frame_durations(rel[a:b])
         task_s, unobserved_s = float(dt.sum()), float(dt[~seen[a:b]].sum())
         entered = task_station(win.activity)
@@ -516,6 +527,32 @@ def split_error(
     bias_only = np.where(missing, np.nan, truth + bias)
     noise_only = np.where(missing, np.nan, truth + (err - bias))
     return np.asarray(bias_only), np.asarray(noise_only)
+
+
+def remove_worker_offset(truth: FloatArray, source: FloatArray, observed: np.ndarray) -> FloatArray:
+    """``(T, 25, 3)``: ``source`` less the worker's constant offset of each joint in the body
+    frame, an oracle (it reads the truth) for the ceiling of a per-worker calibration.
+
+    The body frame is the truth's pelvis frame (:func:`ergonomics.angles.frames.body_frames`:
+    the hip line made horizontal, the vertical, forward), so an offset fixed to the body stays
+    fixed as the worker turns. The offset is, per joint and axis of that frame, the median of
+    ``source - truth`` over the frames where ``observed`` and the source has the joint, over the
+    whole recording; a joint never observed keeps its error. Missing where ``source`` is.
+    """
+    from ergonomics.angles.frames import body_frames
+
+    src = np.asarray(source, dtype=np.float64)
+    frames = body_frames(np.asarray(truth, dtype=np.float64), np.array([0.0, 1.0, 0.0]))
+    # (T, 3, 3), columns the body axes in world coordinates: body_to_world per frame.
+    body_to_world = np.stack([frames.pelvis_right, frames.up, frames.pelvis_forward], axis=-1)
+    err_body = np.einsum("tab,tja->tjb", body_to_world, src - truth)
+    keep = observed[:, None, None] & np.isfinite(err_body)
+    has = keep.any(axis=0)
+    offset = np.zeros(err_body.shape[1:])
+    if has.any():
+        offset[has] = np.nanmedian(np.where(keep, err_body, np.nan)[:, has], axis=0)
+    correction = np.einsum("tab,jb->tja", body_to_world, offset)
+    return np.asarray(np.where(np.isfinite(src), src - np.nan_to_num(correction), np.nan))
 
 
 def _masked(

@@ -185,3 +185,32 @@ def test_split_error_parts_add_up_to_the_source_and_keep_its_gaps() -> None:
     # Missing where the source is missing, nowhere else.
     assert np.isnan(bias_only[5:9, 3]).all() and np.isnan(noise_only[5:9, 3]).all()
     assert np.isfinite(bias_only[:5]).all()
+
+
+def test_worker_offset_is_removed_in_the_body_frame_as_the_worker_turns() -> None:
+    rng = np.random.default_rng(1)
+    n = 60
+    base = rng.normal(0.0, 0.3, (25, 3))
+    base[:, 1] += 1.0
+    yaw = np.linspace(0.0, 2.0 * np.pi, n)  # the worker turns round once
+    c, s = np.cos(yaw), np.sin(yaw)
+    # Rotations about +y (up), frame by frame: the truth turns, and so does a body-fixed offset.
+    rot = np.zeros((n, 3, 3))
+    rot[:, 0, 0], rot[:, 0, 2], rot[:, 1, 1], rot[:, 2, 0], rot[:, 2, 2] = c, s, 1.0, -s, c
+    truth = np.einsum("tab,jb->tja", rot, base)
+    offset_body = rng.normal(0.0, 0.03, (25, 3))
+    jitter = rng.normal(0.0, 0.002, (n, 25, 3))
+    source = truth + np.einsum("tab,jb->tja", rot, offset_body) + jitter
+    source[10:14, 7] = np.nan
+    observed = np.ones(n, dtype=bool)
+    observed[50:] = False
+    source[50:] += 0.5  # frames no sensor saw do not enter the offset
+    out = sb.remove_worker_offset(truth, source, observed)
+    # The constant body-frame offset is gone in every frame, the jitter is kept.
+    seen = np.isfinite(source[:50])
+    assert np.allclose((out - truth)[:50][seen], jitter[:50][seen], atol=0.004)
+    assert np.isnan(out[10:14, 7]).all()
+    assert np.isfinite(out[:10]).all()
+    # A world-frame median would not do: the offset turns with the worker.
+    world = np.nanmedian(source[:50] - truth[:50], axis=0)
+    assert np.nanmax(np.abs(source[:50] - world - truth[:50])) > 0.02
