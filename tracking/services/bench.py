@@ -39,6 +39,7 @@ from tracking.recording import Recording, write_recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, save_extrinsics
 from tracking.services.json_repr import frame_from_json, frame_to_json
 from tracking.services.pacing import FusionPacer
+from tracking.services.sched_stat import process_sched
 from tracking.services.turtle_repr import frame_graph
 from tracking.startup import freeze_startup_objects
 from tracking.sync import ntp_sample
@@ -125,6 +126,21 @@ class ServicesResult:
     split_read_ms_p99: float | None = None
     split_read_ms_tail: float | None = None
     split_latency_ms_tail: float | None = None
+    #: The step's own split (the kernel's accounting of the fusing thread, ms): on a CPU
+    #: (``ran``) and runnable but waiting for a CPU that another process had (``waited``);
+    #: what the step's wall time has beyond the two, it blocked.
+    split_step_ran_ms_p50: float | None = None
+    split_step_ran_ms_p99: float | None = None
+    split_step_ran_ms_tail: float | None = None
+    split_step_waited_ms_p50: float | None = None
+    split_step_waited_ms_p99: float | None = None
+    split_step_waited_ms_tail: float | None = None
+    #: Over the first window, the share of wall time each process's main thread was
+    #: runnable but waiting for a CPU (the fusion service; the sensors' mean and worst): how
+    #: crowded the machine's cores were.
+    runq_share_fusion: float | None = None
+    runq_share_sensor_mean: float | None = None
+    runq_share_sensor_max: float | None = None
 
 
 def _free_port() -> int:
@@ -224,19 +240,31 @@ def latency_split(trace: list[list[int]], reads: dict[int, int]) -> dict[str, fl
     started (the service's event loop busy with something else); ``step``, fusing and
     publishing; ``read``, published to read here (the reader's request woken, the frame
     encoded, sent and received). For each part its median, 99th percentile and its mean
-    over the slowest 5 % of frames (``tail``: where the 99th percentile's time goes)."""
+    over the slowest 5 % of frames (``tail``: where the 99th percentile's time goes).
+    Rows that carry the step's scheduler figures (``ran``, ``waited``: on a CPU, waiting for
+    one, ns; -1 unknown) add ``step_ran`` and ``step_waited`` the same way."""
     rows = [(r, reads[r[0]]) for r in trace if r[0] in reads]
     out: dict[str, float] = {"split_frames": len(rows)}
     if len(rows) < 20:
         return out
-    a = np.array([[d - t, s - d, p - s, rd - p, rd - t] for (t, d, s, p), rd in rows]) / 1e6
-    tail = a[a[:, -1] >= np.percentile(a[:, -1], 95)]
-    for k, part in enumerate(SPLIT_PARTS):
-        p50, p99 = np.percentile(a[:, k], [50, 99])
+    a = (
+        np.array(
+            [[r[1] - r[0], r[2] - r[1], r[3] - r[2], rd - r[3], rd - r[0]] for r, rd in rows],
+            dtype=np.float64,
+        )
+        / 1e6
+    )
+    tail_rows = a[:, -1] >= np.percentile(a[:, -1], 95)
+    parts = {part: a[:, k] for k, part in enumerate(SPLIT_PARTS)}
+    if all(len(r) >= 6 and r[4] >= 0 and r[5] >= 0 for r, _ in rows):
+        sched = np.array([[r[4], r[5]] for r, _ in rows], dtype=np.float64) / 1e6
+        parts["step_ran"], parts["step_waited"] = sched[:, 0], sched[:, 1]
+    for part, x in parts.items():
+        p50, p99 = np.percentile(x, [50, 99])
         out[f"split_{part}_ms_p50"] = round(float(p50), 3)
         out[f"split_{part}_ms_p99"] = round(float(p99), 3)
-        out[f"split_{part}_ms_tail"] = round(float(tail[:, k].mean()), 3)
-    out["split_latency_ms_tail"] = round(float(tail[:, -1].mean()), 3)
+        out[f"split_{part}_ms_tail"] = round(float(x[tail_rows].mean()), 3)
+    out["split_latency_ms_tail"] = round(float(a[tail_rows, -1].mean()), 3)
     return out
 
 
@@ -381,6 +409,7 @@ def run(
                 st0 = client.get(furl + "fusion/status").json()
                 got0, pushed0 = _delivery(client, urls, st0)
                 cpu0 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
+                sched0 = {k: process_sched(p.pid) for k, p in procs.items()}
                 t0 = time.monotonic()
                 reads: dict[int, int] = {}
                 lat = _read_latencies(client, furl, seconds / 2, reads=reads)
@@ -393,6 +422,7 @@ def run(
                 ]
                 got1, pushed1 = _delivery(client, urls, st1)
                 cpu1 = {k: _cpu_seconds(p.pid) for k, p in procs.items()}
+                sched1 = {k: process_sched(p.pid) for k, p in procs.items()}
                 wall = time.monotonic() - t0
                 # Fault: kill one sensor, restart it a second later on the same port.
                 victim = ids[-1]
@@ -483,9 +513,27 @@ def run(
     # The per-hop and event-loop figures, and the split of each read frame's latency.
     unique = list({int(r[0]): r for r in trace}.values())
     hops = {**_hops(served_hops, timing.get("received_ms")), **_loops(loops)}
-    for key, value in {**hops, **latency_split(unique, reads)}.items():
+    runq = _runq_shares(sched0, sched1, wall)
+    for key, value in {**hops, **latency_split(unique, reads), **runq}.items():
         setattr(result, key, value)
     return result
+
+
+def _runq_shares(
+    before: dict[str, tuple[int, int] | None], after: dict[str, tuple[int, int] | None], wall: float
+) -> dict[str, float | None]:
+    """The share of ``wall`` (s) each process waited for a CPU (``None``: not readable)."""
+    share: dict[str, float] = {}
+    for k, b in before.items():
+        a = after.get(k)
+        if a is not None and b is not None:
+            share[k] = (a[1] - b[1]) / 1e9 / wall
+    sensors = [v for k, v in share.items() if k != "fusion"]
+    return {
+        "runq_share_fusion": share.get("fusion"),
+        "runq_share_sensor_mean": float(np.mean(sensors)) if sensors else None,
+        "runq_share_sensor_max": max(sensors) if sensors else None,
+    }
 
 
 def _loops(loops: list[dict[str, Any]]) -> dict[str, float | int | None]:

@@ -30,10 +30,11 @@ import asyncio
 import contextlib
 import dataclasses
 import sys
+import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from concurrent.futures import Executor, Future, ThreadPoolExecutor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
@@ -57,6 +58,7 @@ from tracking.services.json_repr import FrameArrays
 from tracking.services.keys import auth_header
 from tracking.services.pacing import FusionPacer
 from tracking.services.poller import SensorPoller
+from tracking.services.sched_stat import ThreadSchedStat
 from tracking.services.sensor_app import (
     ServiceSettings,
     create_sensor_app,
@@ -241,18 +243,6 @@ class _Capture:
         return Recording(sensors=sensors, streams=streams, meta={"source": "fusion service"})
 
 
-class _OnTheLoop(Executor):
-    """Runs the fusion step where it is submitted: on the event loop (``fusion_step="loop"``)."""
-
-    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
-        done: Future[Any] = Future()
-        try:
-            done.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # handed to the awaiting loop, as a thread's would be
-            done.set_exception(exc)
-        return done
-
-
 class FusionSource:
     """The fused skeletons as a frame source (see :mod:`~tracking.services.sources`)."""
 
@@ -283,8 +273,12 @@ class FusionSource:
         self._timing: deque[tuple[int, int]] = deque(maxlen=300)
         #: Capture (on the reference clock) to arrival here, ns, of the last sensor frames.
         self._received_lag: deque[int] = deque(maxlen=600)
-        #: Per fused frame (:meth:`trace`): instant, what made it due, fusing, published (ns).
-        self._trace: deque[tuple[int, int, int, int]] = deque(maxlen=TRACE_FRAMES)
+        #: Per fused frame (:meth:`trace`): instant, what made it due, fusing, published, and
+        #: the step's time on a CPU and waiting for one (ns; -1: not known).
+        self._trace: deque[tuple[int, int, int, int, int, int]] = deque(maxlen=TRACE_FRAMES)
+        #: The scheduler figures of the thread that runs the fusion step (opened there).
+        self._sched = threading.local()
+        self._sched_opened: list[ThreadSchedStat] = []
         self._last_arrival_ns = 0
         #: While the engine fuses in its thread (``_fusing``), frames arriving wait here: the
         #: engine is only ever touched by one thread at a time.
@@ -394,12 +388,10 @@ class FusionSource:
         # switch interval (5 ms by default) bounds how long the loop waits for it: 1 ms keeps
         # that wait well under a frame's transport.
         switch = sys.getswitchinterval()
-        fuser: Executor
+        fuser: ThreadPoolExecutor | None = None
         if self.settings.fusion_step == "thread":
             sys.setswitchinterval(min(switch, FUSE_SWITCH_S))
             fuser = ThreadPoolExecutor(max_workers=1, thread_name_prefix="fusion-step")
-        else:
-            fuser = _OnTheLoop()
         async with self._client_factory() as client:
             client.headers.update(auth_header(self.settings.sensor_token))
             self.poller = SensorPoller(self.sensor_urls, self._on_frame, client=client)
@@ -412,14 +404,27 @@ class FusionSource:
                     await poll
                 for exporter in exporters:
                     exporter.close()
-                fuser.shutdown(wait=False, cancel_futures=True)
+                if fuser is not None:
+                    fuser.shutdown(wait=False, cancel_futures=True)
                 sys.setswitchinterval(switch)
+                for stat in self._sched_opened:
+                    stat.close()
 
-    def _fuse_step(self, engine: FusionEngine, t: int) -> SensorFrame:
-        """Fuse instant ``t`` (in the fusion thread, while the loop defers new frames)."""
+    def _fuse_step(self, engine: FusionEngine, t: int) -> tuple[SensorFrame, int, int]:
+        """Fuse instant ``t`` (in the fusion thread, while the loop defers new frames); with
+        the ns this thread ran on a CPU and waited for one meanwhile (-1: not known)."""
+        stat = getattr(self._sched, "stat", None)
+        if stat is None or stat.closed:
+            stat = self._sched.stat = ThreadSchedStat()
+            self._sched_opened.append(stat)
+        before = stat.read()
         fused = engine.fuse(t)
         self._watch(fused)
-        return fused.to_sensor_frame()
+        frame = fused.to_sensor_frame()
+        after = stat.read()
+        if before is None or after is None:
+            return frame, -1, -1
+        return frame, after[0] - before[0], after[1] - before[1]
 
     def _take_deferred(self) -> None:
         """Push the frames that arrived during a fusion step into the engine (on the loop)."""
@@ -430,7 +435,27 @@ class FusionSource:
             for pushed in deferred:
                 engine.push_arrays(*pushed)
 
-    async def _fuse_loop(self, push: Callable[[SensorFrame], object], fuser: Executor) -> None:
+    async def _fuse_in_thread(
+        self, fuser: Executor, engine: FusionEngine, t: int
+    ) -> tuple[SensorFrame, int, int]:
+        """:meth:`_fuse_step` in the fusion thread; frames arriving meanwhile are deferred."""
+        self._fusing = True
+        step = asyncio.get_running_loop().run_in_executor(fuser, self._fuse_step, engine, t)
+        try:
+            out = await asyncio.shield(step)
+        except asyncio.CancelledError:
+            # Stopping: the step may still be running; the engine stays its until done.
+            step.add_done_callback(lambda _: self._take_deferred())
+            raise
+        except BaseException:
+            self._take_deferred()
+            raise
+        self._take_deferred()
+        return out
+
+    async def _fuse_loop(
+        self, push: Callable[[SensorFrame], object], fuser: Executor | None
+    ) -> None:
         # Each instant is fused the moment it is due (:mod:`~tracking.services.pacing`): when
         # the last live sensor's frame after it arrives, or when the delay has passed. A fixed
         # timer would add up to a period of latency on top of the delay.
@@ -453,18 +478,13 @@ class FusionSource:
             # What made the instant due: the last frame's arrival, or the timer it slept on.
             trigger = max(self._last_arrival_ns, timer_ns)
             pacer.fused(t)
-            self._fusing = True
-            step = asyncio.get_running_loop().run_in_executor(fuser, self._fuse_step, engine, t)
-            try:
-                frame = await asyncio.shield(step)
-            except asyncio.CancelledError:
-                # Stopping: the step may still be running; the engine stays its until done.
-                step.add_done_callback(lambda _: self._take_deferred())
-                raise
-            except BaseException:
-                self._take_deferred()
-                raise
-            self._take_deferred()
+            if fuser is None:
+                # On the loop: fused and published in one go. Awaiting even a finished step
+                # would hand the loop every callback and arrival queued meanwhile before the
+                # frame is published, on this frame's path.
+                frame, ran, waited = self._fuse_step(engine, t)
+            else:
+                frame, ran, waited = await self._fuse_in_thread(fuser, engine, t)
             self.fused_frames += 1
             push(frame)
             for q in self._subscribers:
@@ -473,7 +493,7 @@ class FusionSource:
                 q.put_nowait(frame)
             published = time.time_ns()
             self._timing.append((start - t, published - start))
-            self._trace.append((t, trigger, start, published))
+            self._trace.append((t, trigger, start, published, ran, waited))
             # Let the frames, the readers and the status in before the next instant: behind
             # (a busy machine), instants are due back to back and would starve them.
             await asyncio.sleep(0)
@@ -522,9 +542,15 @@ class FusionSource:
         clock): the instant ``t``; ``due``, what made it due (the arrival of the last frame
         taken before fusing, or the deadline timer the service slept on, the later of the
         two); ``start``, fusing began (``start - due``: this event loop busy elsewhere);
-        ``published``, the frame was readable. A reader's own stamp of when it read frame
-        ``t`` completes the path (``ergotrack bench services`` does: ``split_*``)."""
-        return {"fields": ["t", "due", "start", "published"], "frames": list(self._trace)}
+        ``published``, the frame was readable; ``ran`` and ``waited``, how long the fusing
+        thread was on a CPU and runnable but waiting for one during the step (the kernel's
+        accounting, :mod:`~tracking.services.sched_stat`; -1 where it is not available): a
+        step's wall time beyond the two is time it blocked. A reader's own stamp of when it
+        read frame ``t`` completes the path (``ergotrack bench services`` does: ``split_*``)."""
+        return {
+            "fields": ["t", "due", "start", "published", "ran", "waited"],
+            "frames": list(self._trace),
+        }
 
     def timing(self) -> dict[str, Any]:
         """Where the latency of the last 300 fused frames went (ms, median and 99th

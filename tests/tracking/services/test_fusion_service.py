@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -92,11 +93,18 @@ def test_fusion_service_serves_fused_skeletons_like_a_sensor(
         # published in that order, after its instant; the frame read above among them.
         # (Due may precede the instant only when every sensor stalled: not asserted.)
         trace = c.get("fusion/trace").json()
-        assert trace["fields"] == ["t", "due", "start", "published"]
+        assert trace["fields"] == ["t", "due", "start", "published", "ran", "waited"]
         rows = trace["frames"]
         assert len(rows) > 30
         out_of_order = [r for r in rows if not (r[1] <= r[2] <= r[3] and r[0] < r[3])]
         assert not out_of_order, out_of_order[:5]
+        # The step's time on a CPU and waiting for one (the kernel's accounting, on Linux):
+        # neither negative, and together within the step's wall time (1 ms for the clocks'
+        # granularity); a step that fuses persons runs for a while.
+        if sys.platform == "linux":
+            assert all(r[4] >= 0 and r[5] >= 0 for r in rows)
+            assert all(r[4] + r[5] <= r[3] - r[2] + 1_000_000 for r in rows)
+            assert max(r[4] for r in rows) > 0
         assert frame.timestamp_ns in {row[0] for row in rows}
 
 

@@ -177,6 +177,30 @@ def test_latency_split_names_where_the_slowest_frames_spent_their_time() -> None
     assert split["split_step_ms_tail"] == 3.0 and split["split_read_ms_tail"] == 2.0
     assert split["split_latency_ms_tail"] == 55.0
     assert latency_split(trace[:10], reads) == {"split_frames": 10}
+    assert "split_step_ran_ms_p50" not in split  # rows without the scheduler's figures
+
+
+def test_latency_split_tells_a_step_that_waited_for_a_cpu_from_one_that_ran() -> None:
+    """Rows with the step's scheduler figures (ran, waited): the slow steps of the slowest
+    frames waited 12 ms for a CPU; their time on one is the usual 3 ms."""
+    from tracking.services.bench import latency_split
+
+    trace, reads = [], {}
+    for k in range(100):
+        t = T0 + k * P
+        waited = 12 * MS if k % 20 == 0 else 0
+        start = t + 20 * MS
+        published = start + 3 * MS + waited
+        trace.append([t, t + 20 * MS, start, published, 3 * MS, waited])
+        reads[t] = published + MS
+    split = latency_split(trace, reads)
+    assert split["split_step_ms_tail"] == 15.0
+    assert split["split_step_ran_ms_p50"] == split["split_step_ran_ms_tail"] == 3.0
+    assert split["split_step_waited_ms_p50"] == 0.0
+    assert split["split_step_waited_ms_tail"] == 12.0
+    # One row without them (-1): the step's split is left out rather than skewed.
+    trace[0] = [*trace[0][:4], -1, -1]
+    assert "split_step_ran_ms_p50" not in latency_split(trace, reads)
 
 
 def test_frames_stamped_in_the_future_never_make_an_instant_due_before_it_happens() -> None:
