@@ -105,6 +105,9 @@ class ServicesResult:
     loop_lag_ms_p99_sensor: float | None = None
     gc_max_ms_fusion: float | None = None
     gc_full_fusion: int | None = None
+    #: The fusion service's garbage collections over the same 30 s: how many, their p99 (ms).
+    gc_count_fusion: int | None = None
+    gc_p99_ms_fusion: float | None = None
     #: The share of the first window's frames fused without waiting for a sensor's dropped
     #: frame (overdue by that sensor's own transport, :meth:`FusionPacer.grace_ns`).
     when_missing_share: float | None = None
@@ -546,6 +549,8 @@ def _loops(loops: list[dict[str, Any]]) -> dict[str, float | int | None]:
         "loop_lag_ms_p99_sensor": max((s["p99"] for s in sensors), default=None),
         "gc_max_ms_fusion": gc.get("max_ms"),
         "gc_full_fusion": gc.get("full"),
+        "gc_count_fusion": gc.get("count"),
+        "gc_p99_ms_fusion": gc.get("p99_ms"),
     }
 
 

@@ -268,3 +268,49 @@ def test_every_405_of_the_fusion_service_allows_what_its_schema_declares() -> No
 def test_an_unknown_fusion_step_is_refused() -> None:
     with pytest.raises(ValidationError, match="fusion_step must be one of"):
         FusionSettings(fusion_step="gpu")
+
+
+def test_on_the_loop_a_fused_frame_is_published_before_anything_queued_during_its_step() -> None:
+    """With the step on the event loop, nothing that became ready while it fused (a sensor
+    frame's arrival, a reader's request) runs before the fused frame is published: it would
+    sit on that frame's path."""
+    import asyncio
+
+    from tracking.services.fusion_service import FusionSource
+    from tracking.services.json_repr import frame_arrays_from_json, frame_to_json
+
+    rec = simulate_preset("two-sensors", seconds=3, seed=11, angle_deg=90)
+    source = FusionSource(["http://127.0.0.1:9/"], FusionSettings())
+    source.use(truth_extrinsics(rec))
+    order: list[str] = []
+    fuse_step = source._fuse_step
+
+    def step_queueing_a_callback(*args: object) -> tuple[SensorFrame, int, int]:
+        asyncio.get_running_loop().call_soon(order.append, "queued during the step")
+        return fuse_step(*args)  # type: ignore[arg-type]
+
+    source._fuse_step = step_queueing_a_callback  # type: ignore[method-assign]
+
+    async def main() -> None:
+        now = time.time_ns()
+        for sid, stream in rec.streams.items():
+            for i in range(stream.n_frames):
+                arrays = frame_arrays_from_json(frame_to_json(stream.frame(i)))
+                # The recording's frames moved to the last three seconds of this clock.
+                t_ref = arrays.timestamp_ns - stream.timestamp_ns[-1] + now - 50_000_000
+                source._on_frame(sid, arrays, int(t_ref))
+        published = asyncio.Event()
+
+        def push(frame: SensorFrame) -> None:
+            order.append("published")
+            published.set()
+
+        # No sensor answers at that address: the poller keeps retrying, the frames are in.
+        fusing = asyncio.create_task(source.run(push))
+        await published.wait()
+        fusing.cancel()
+        with pytest.raises(asyncio.CancelledError):
+            await fusing
+
+    asyncio.run(main())
+    assert order[:2] == ["published", "queued during the step"], order
