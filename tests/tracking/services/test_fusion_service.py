@@ -289,7 +289,7 @@ def test_on_the_loop_a_fused_frame_is_published_before_anything_queued_during_it
         asyncio.get_running_loop().call_soon(order.append, "queued during the step")
         return fuse_step(*args)  # type: ignore[arg-type]
 
-    source._fuse_step = step_queueing_a_callback  # type: ignore[method-assign]
+    source._fuse_step = step_queueing_a_callback  # type: ignore[method-assign,assignment]
 
     async def main() -> None:
         now = time.time_ns()
