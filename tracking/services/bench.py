@@ -39,7 +39,7 @@ from tracking.recording import Recording, write_recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, save_extrinsics
 from tracking.services.json_repr import frame_from_json, frame_to_json
 from tracking.services.pacing import FusionPacer
-from tracking.services.sched_stat import process_sched
+from tracking.services.sched_stat import ThreadSchedStat, machine_cpu, process_sched
 from tracking.services.turtle_repr import frame_graph
 from tracking.startup import freeze_startup_objects
 from tracking.sync import ntp_sample
@@ -144,6 +144,16 @@ class ServicesResult:
     runq_share_fusion: float | None = None
     runq_share_sensor_mean: float | None = None
     runq_share_sensor_max: float | None = None
+    #: The machine's CPUs over the first window: the share busy (any process), and the share
+    #: stolen by the hypervisor (a virtual machine's time given to others). A quiet machine
+    #: shows the bench's own load here, and no steal.
+    machine_busy_share: float | None = None
+    machine_steal_share: float | None = None
+    #: The reading client's own wait for a CPU per frame read (ms): p50, p99, and over the
+    #: slowest 5 % of frames (the part of ``read`` that is this machine's, not the service's).
+    split_read_waited_ms_p50: float | None = None
+    split_read_waited_ms_p99: float | None = None
+    split_read_waited_ms_tail: float | None = None
 
 
 def _free_port() -> int:
@@ -212,22 +222,33 @@ def _read_latencies(
     seconds: float,
     offset_ns: int = 0,
     reads: dict[int, int] | None = None,
+    waits: dict[int, int] | None = None,
 ) -> list[float]:
     """Long-poll ``url`` for ``seconds``; latency of every new frame (ms). ``reads``, if
-    given, gets each frame's timestamp mapped to when it was read (ns, this machine)."""
+    given, gets each frame's timestamp mapped to when it was read (ns, this machine);
+    ``waits``, how long this thread was runnable but waiting for a CPU during that request
+    (ns: mostly once the answer had arrived; absent where the kernel does not say)."""
     out: list[float] = []
     n = -1
     end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        r = client.get(url + "frames/latest", params={"after": n, "wait": 1})
-        now = time.time_ns()
-        if r.status_code != 200:
-            continue
-        f = frame_from_json(r.json())
-        n = f.frame_number
-        out.append((now - (f.timestamp_ns - offset_ns)) / 1e6)
-        if reads is not None:
-            reads[f.timestamp_ns] = now
+    sched = ThreadSchedStat()
+    try:
+        while time.monotonic() < end:
+            before = sched.read()
+            r = client.get(url + "frames/latest", params={"after": n, "wait": 1})
+            now = time.time_ns()
+            after = sched.read()
+            if r.status_code != 200:
+                continue
+            f = frame_from_json(r.json())
+            n = f.frame_number
+            out.append((now - (f.timestamp_ns - offset_ns)) / 1e6)
+            if reads is not None:
+                reads[f.timestamp_ns] = now
+            if waits is not None and before is not None and after is not None:
+                waits[f.timestamp_ns] = after[1] - before[1]
+    finally:
+        sched.close()
     return out
 
 
@@ -235,7 +256,9 @@ def _read_latencies(
 SPLIT_PARTS = ("wait", "queue", "step", "read")
 
 
-def latency_split(trace: list[list[int]], reads: dict[int, int]) -> dict[str, float]:
+def latency_split(
+    trace: list[list[int]], reads: dict[int, int], waits: dict[int, int] | None = None
+) -> dict[str, float]:
     """Where the latency of the frames this client read went, from the fusion service's
     trace (``/fusion/trace`` rows: instant, due, start, published) and the client's own read
     stamps (same machine, same clock), ms: ``wait``, instant to due (the cameras' frames
@@ -245,7 +268,9 @@ def latency_split(trace: list[list[int]], reads: dict[int, int]) -> dict[str, fl
     encoded, sent and received). For each part its median, 99th percentile and its mean
     over the slowest 5 % of frames (``tail``: where the 99th percentile's time goes).
     Rows that carry the step's scheduler figures (``ran``, ``waited``: on a CPU, waiting for
-    one, ns; -1 unknown) add ``step_ran`` and ``step_waited`` the same way."""
+    one, ns; -1 unknown) add ``step_ran`` and ``step_waited`` the same way; ``waits`` (the
+    reader's own wait for a CPU per frame read, ns), where every frame has one, adds
+    ``read_waited``."""
     rows = [(r, reads[r[0]]) for r in trace if r[0] in reads]
     out: dict[str, float] = {"split_frames": len(rows)}
     if len(rows) < 20:
@@ -262,6 +287,8 @@ def latency_split(trace: list[list[int]], reads: dict[int, int]) -> dict[str, fl
     if all(len(r) >= 6 and r[4] >= 0 and r[5] >= 0 for r, _ in rows):
         sched = np.array([[r[4], r[5]] for r, _ in rows], dtype=np.float64) / 1e6
         parts["step_ran"], parts["step_waited"] = sched[:, 0], sched[:, 1]
+    if waits is not None and all(r[0] in waits for r, _ in rows):
+        parts["read_waited"] = np.array([waits[r[0]] for r, _ in rows], dtype=np.float64) / 1e6
     for part, x in parts.items():
         p50, p99 = np.percentile(x, [50, 99])
         out[f"split_{part}_ms_p50"] = round(float(p50), 3)
@@ -415,7 +442,10 @@ def run(
                 sched0 = {k: process_sched(p.pid) for k, p in procs.items()}
                 t0 = time.monotonic()
                 reads: dict[int, int] = {}
-                lat = _read_latencies(client, furl, seconds / 2, reads=reads)
+                waits: dict[int, int] = {}
+                machine0 = machine_cpu()
+                lat = _read_latencies(client, furl, seconds / 2, reads=reads, waits=waits)
+                machine1 = machine_cpu()
                 trace = client.get(furl + "fusion/trace").json()["frames"]
                 st1 = client.get(furl + "fusion/status").json()
                 sensor_status = [client.get(u + "status").json() for u in urls.values()]
@@ -452,7 +482,7 @@ def run(
                             recovery = time.monotonic() - restarted
                             break
                     time.sleep(0.02)
-                lat += _read_latencies(client, furl, seconds / 2, reads=reads)
+                lat += _read_latencies(client, furl, seconds / 2, reads=reads, waits=waits)
                 trace += client.get(furl + "fusion/trace").json()["frames"]
                 st2 = client.get(furl + "fusion/status").json()
         finally:
@@ -517,9 +547,27 @@ def run(
     unique = list({int(r[0]): r for r in trace}.values())
     hops = {**_hops(served_hops, timing.get("received_ms")), **_loops(loops)}
     runq = _runq_shares(sched0, sched1, wall)
-    for key, value in {**hops, **latency_split(unique, reads), **runq}.items():
+    runq.update(_machine_shares(machine0, machine1))
+    for key, value in {**hops, **latency_split(unique, reads, waits), **runq}.items():
         setattr(result, key, value)
     return result
+
+
+def _machine_shares(
+    before: dict[str, int] | None, after: dict[str, int] | None
+) -> dict[str, float | None]:
+    """The machine's CPUs over the first window (``/proc/stat``): the share busy (not idle
+    or waiting for I/O) and the share stolen by the hypervisor for other machines."""
+    if before is None or after is None:
+        return {"machine_busy_share": None, "machine_steal_share": None}
+    d = {k: after[k] - before[k] for k in before}
+    total = sum(d.values())
+    if total <= 0:
+        return {"machine_busy_share": None, "machine_steal_share": None}
+    return {
+        "machine_busy_share": 1.0 - (d["idle"] + d["iowait"]) / total,
+        "machine_steal_share": d["steal"] / total,
+    }
 
 
 def _runq_shares(

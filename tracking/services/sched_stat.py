@@ -53,3 +53,20 @@ def process_sched(pid: int) -> tuple[int, int] | None:
     except (OSError, ValueError):
         return None
     return int(ran), int(waited)
+
+
+#: The fields of ``/proc/stat``'s ``cpu`` line, in order (clock ticks over all CPUs).
+CPU_FIELDS = ("user", "nice", "system", "idle", "iowait", "irq", "softirq", "steal")
+
+
+def machine_cpu() -> dict[str, int] | None:
+    """The machine's CPU time so far by kind (:data:`CPU_FIELDS`, clock ticks over all CPUs;
+    ``None``: not readable)."""
+    try:
+        with open("/proc/stat", encoding="ascii") as f:
+            fields = f.readline().split()
+    except OSError:
+        return None
+    if len(fields) < len(CPU_FIELDS) + 1 or fields[0] != "cpu":
+        return None
+    return {k: int(v) for k, v in zip(CPU_FIELDS, fields[1:], strict=False)}

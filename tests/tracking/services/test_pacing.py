@@ -198,6 +198,12 @@ def test_latency_split_tells_a_step_that_waited_for_a_cpu_from_one_that_ran() ->
     assert split["split_step_ran_ms_p50"] == split["split_step_ran_ms_tail"] == 3.0
     assert split["split_step_waited_ms_p50"] == 0.0
     assert split["split_step_waited_ms_tail"] == 12.0
+    assert "split_read_waited_ms_p50" not in split  # the reader's waits not given
+    # The reader's own waits for a CPU: 0.5 ms of each read's 1 ms on the slow frames.
+    waits = {t: (MS // 2 if (t - T0) // P % 20 == 0 else 0) for t in reads}
+    split = latency_split(trace, reads, waits)
+    assert split["split_read_waited_ms_p50"] == 0.0
+    assert split["split_read_waited_ms_tail"] == 0.5
     # One row without them (-1): the step's split is left out rather than skewed.
     trace[0] = [*trace[0][:4], -1, -1]
     assert "split_step_ran_ms_p50" not in latency_split(trace, reads)

@@ -48,3 +48,15 @@ def test_a_process_is_read_by_its_id_and_a_missing_one_is_none() -> None:
     mine = process_sched(os.getpid())
     assert mine is not None and mine[0] > 0 and mine[1] >= 0
     assert process_sched(2**22 + 12345) is None
+
+
+def test_the_machine_cpu_times_grow_while_this_process_computes() -> None:
+    from tracking.services.sched_stat import CPU_FIELDS, machine_cpu
+
+    before = machine_cpu()
+    _spin(2_000_000)
+    after = machine_cpu()
+    assert before is not None and after is not None
+    assert set(before) == set(CPU_FIELDS)
+    assert all(after[k] >= before[k] for k in CPU_FIELDS)
+    assert after["user"] + after["system"] > before["user"] + before["system"]
