@@ -243,6 +243,14 @@ class _Capture:
         return Recording(sensors=sensors, streams=streams, meta={"source": "fusion service"})
 
 
+def _spent(before: tuple[int, int] | None, after: tuple[int, int] | None) -> tuple[int, int]:
+    """ns on a CPU and waiting for one between two :meth:`ThreadSchedStat.read` (-1, -1:
+    not known)."""
+    if before is None or after is None:
+        return -1, -1
+    return after[0] - before[0], after[1] - before[1]
+
+
 class FusionSource:
     """The fused skeletons as a frame source (see :mod:`~tracking.services.sources`)."""
 
@@ -410,21 +418,28 @@ class FusionSource:
                 for stat in self._sched_opened:
                     stat.close()
 
-    def _fuse_step(self, engine: FusionEngine, t: int) -> tuple[SensorFrame, int, int]:
-        """Fuse instant ``t`` (in the fusion thread, while the loop defers new frames); with
-        the ns this thread ran on a CPU and waited for one meanwhile (-1: not known)."""
+    def _thread_stat(self) -> ThreadSchedStat:
+        """The scheduler figures of the calling thread (opened on its first call there)."""
         stat = getattr(self._sched, "stat", None)
         if stat is None or stat.closed:
             stat = self._sched.stat = ThreadSchedStat()
             self._sched_opened.append(stat)
-        before = stat.read()
+        return stat
+
+    def _fuse_step(self, engine: FusionEngine, t: int) -> SensorFrame:
+        """Fuse instant ``t`` (on the loop, or in the fusion thread while the loop defers new
+        frames)."""
         fused = engine.fuse(t)
         self._watch(fused)
-        frame = fused.to_sensor_frame()
-        after = stat.read()
-        if before is None or after is None:
-            return frame, -1, -1
-        return frame, after[0] - before[0], after[1] - before[1]
+        return fused.to_sensor_frame()
+
+    def _fuse_step_counted(self, engine: FusionEngine, t: int) -> tuple[SensorFrame, int, int]:
+        """:meth:`_fuse_step` with the ns its thread ran on a CPU and waited for one
+        meanwhile (-1: not known)."""
+        stat = self._thread_stat()
+        before = stat.read()
+        frame = self._fuse_step(engine, t)
+        return (frame, *_spent(before, stat.read()))
 
     def _take_deferred(self) -> None:
         """Push the frames that arrived during a fusion step into the engine (on the loop)."""
@@ -440,7 +455,7 @@ class FusionSource:
     ) -> tuple[SensorFrame, int, int]:
         """:meth:`_fuse_step` in the fusion thread; frames arriving meanwhile are deferred."""
         self._fusing = True
-        step = asyncio.get_running_loop().run_in_executor(fuser, self._fuse_step, engine, t)
+        step = asyncio.get_running_loop().run_in_executor(fuser, self._fuse_step_counted, engine, t)
         try:
             out = await asyncio.shield(step)
         except asyncio.CancelledError:
@@ -475,6 +490,9 @@ class FusionSource:
                     timer_ns = min(wake or 0, time.time_ns())
                 continue
             start = time.time_ns()
+            # On the loop the step's scheduler figures cover it from start to published
+            # (read within those two stamps, so that they never count more than the step).
+            counted = self._thread_stat().read() if fuser is None else None
             # What made the instant due: the last frame's arrival, or the timer it slept on.
             trigger = max(self._last_arrival_ns, timer_ns)
             pacer.fused(t)
@@ -482,7 +500,7 @@ class FusionSource:
                 # On the loop: fused and published in one go. Awaiting even a finished step
                 # would hand the loop every callback and arrival queued meanwhile before the
                 # frame is published, on this frame's path.
-                frame, ran, waited = self._fuse_step(engine, t)
+                frame = self._fuse_step(engine, t)
             else:
                 frame, ran, waited = await self._fuse_in_thread(fuser, engine, t)
             self.fused_frames += 1
@@ -491,6 +509,8 @@ class FusionSource:
                 if q.full():
                     q.get_nowait()
                 q.put_nowait(frame)
+            if fuser is None:
+                ran, waited = _spent(counted, self._thread_stat().read())
             published = time.time_ns()
             self._timing.append((start - t, published - start))
             self._trace.append((t, trigger, start, published, ran, waited))

@@ -102,8 +102,10 @@ def test_fusion_service_serves_fused_skeletons_like_a_sensor(
         # neither negative, and together within the step's wall time (1 ms for the clocks'
         # granularity); a step that fuses persons runs for a while.
         if sys.platform == "linux":
-            assert all(r[4] >= 0 and r[5] >= 0 for r in rows)
-            assert all(r[4] + r[5] <= r[3] - r[2] + 1_000_000 for r in rows)
+            negative = [r for r in rows if r[4] < 0 or r[5] < 0]
+            assert not negative, negative[:5]
+            beyond = [r for r in rows if r[4] + r[5] > r[3] - r[2] + 1_000_000]
+            assert not beyond, beyond[:5]
             assert max(r[4] for r in rows) > 0
         assert frame.timestamp_ns in {row[0] for row in rows}
 
@@ -285,7 +287,7 @@ def test_on_the_loop_a_fused_frame_is_published_before_anything_queued_during_it
     order: list[str] = []
     fuse_step = source._fuse_step
 
-    def step_queueing_a_callback(*args: object) -> tuple[SensorFrame, int, int]:
+    def step_queueing_a_callback(*args: object) -> SensorFrame:
         asyncio.get_running_loop().call_soon(order.append, "queued during the step")
         return fuse_step(*args)  # type: ignore[arg-type]
 
