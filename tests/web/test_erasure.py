@@ -196,7 +196,7 @@ def test_delete_erases_the_worker_keeps_signed_sheets_and_loses_nothing_else(
     assert entry["summary"] == (
         f"the personal data of worker {pseudonym} (a new pseudonym): deleted 3 sessions, "
         "2 recordings, 3 analyses and 1 draft sheet, and the body facts; 1 signed-off sheet "
-        "kept as documents of record under the pseudonym (their 1 session without recordings)"
+        "kept as a document of record under the pseudonym (their 1 session without recordings)"
     )
     audit_page = admin.get("/audit").text
     assert f"root erased the personal data of worker {pseudonym} (a new pseudonym)" in audit_page
@@ -361,3 +361,35 @@ def test_a_pseudonymised_worker_can_be_deleted_later(
             assert 'id="mode-pseudonymise"' not in page and 'id="mode-delete"' in page
     assert r.json()["worker_deleted"] and not stored.exists()
     assert admin.get(f"/api/workers/{wid}").status_code == 404
+
+
+@pytest.mark.parametrize(
+    ("finals", "kept"),
+    [
+        (1, "1 signed-off sheet kept as a document of record"),
+        (2, "2 signed-off sheets kept as documents of record"),
+    ],
+)
+def test_the_erasure_sentence_counts_the_sheets_kept_in_good_english(
+    finals: int, kept: str
+) -> None:
+    from web.audit.models import AuditEntry
+    from web.audit.sentences import erasure_sentence
+    from web.i18n.catalog import speaking
+    from web.workers.erasure import Result
+
+    result = Result(
+        mode="delete",
+        pseudonym="P-1234",
+        sessions_deleted=1,
+        sessions_kept=finals,
+        finals_kept=finals,
+    )
+    summary = result.sentence()
+    assert kept in summary, summary
+    entry = AuditEntry(
+        action="erase", entity="worker", entity_id=1, username="eva", summary=summary
+    )
+    with speaking("de"):
+        german = erasure_sentence(entry)
+    assert german is not None and f"unterschriebene Bögen {finals}" in german, german

@@ -136,7 +136,8 @@ _PSEUDONYMISED = re.compile(
 _DELETED = re.compile(
     r"deleted (?P<sessions>\d+) sessions?, (?P<recordings>\d+) recordings?, (?P<analyses>\d+) "
     r"analys[ie]s and (?P<drafts>\d+) draft sheets?, and the body facts"
-    r"(?:; (?P<finals>\d+) signed-off sheets? kept as documents of record under the pseudonym "
+    r"(?:; (?P<finals>\d+) signed-off sheets? kept as (?:a document|documents) of record under the "
+    r"pseudonym "
     r"\(their (?P<kept>\d+) sessions? without recordings\)|; the worker record deleted)$"
 )
 

@@ -112,7 +112,8 @@ class Result:
                 "under the pseudonym, notes and file names cleared"
             )
         kept = (
-            f"; {_n(self.finals_kept, 'signed-off sheet')} kept as documents of record under "
+            f"; {_n(self.finals_kept, 'signed-off sheet')} kept as "
+            f"{'a document' if self.finals_kept == 1 else 'documents'} of record under "
             f"the pseudonym (their {_n(self.sessions_kept, 'session')} without recordings)"
             if self.finals_kept
             else "; the worker record deleted"
