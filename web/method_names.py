@@ -99,17 +99,33 @@ ANGLE_WORDS = {
 }
 
 
+#: A count of the reach line ("1 of 2", ``web.assessments.values``).
+_COUNT = re.compile(r"^(\d+) of (\d+)$")
+#: An OWAS action category's head ("AC 2: ...", ``web.assessments.worksheets``).
+_CATEGORY = re.compile(r"^AC (\d)$")
+
+
 def value_words(value: object) -> str:
     """A stored verdict in the user's language: a whole catalogue entry ("agree"), or a
     label with its words after a colon ("3: investigation and change soon", "AC 2: ...",
     "green (0–25): low risk, no action"), each part translated; anything else as it is."""
+    from web.stations.task_words import tasks_line_words
+
     text = str(value)
     whole = _(text)
     if whole != text:
         return whole
+    count = _COUNT.match(text)
+    if count:
+        return _("%(k)s of %(n)s") % {"k": count[1], "n": count[2]}
+    tasks = tasks_line_words(text)
+    if tasks is not None:
+        return tasks
     head, sep, tail = text.partition(": ")
     if sep:
-        return f"{_(head)}: {_(tail)}"
+        category = _CATEGORY.match(head)
+        head = _("AC %(n)s") % {"n": category[1]} if category else _(head)
+        return f"{head}: {_(tail)}"
     return text
 
 

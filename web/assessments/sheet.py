@@ -26,8 +26,8 @@ from web.assessments.values import Accepts
 from web.i18n.catalog import N_
 from web.i18n.notes import Note, engine, english, join, msg, word
 from web.sessions.models import RecordingSession
-from web.stations.expert_inputs import TASK_FLAGS
-from web.stations.models import Station, Task
+from web.stations.models import Station
+from web.stations.task_words import tasks_line
 from web.workers.anthropometry import body_of, describe
 from web.workers.models import Worker
 
@@ -195,25 +195,6 @@ def sourced(value: Any, provenance: Provenance, note: Note = "") -> dict[str, An
     return {"value": value, "provenance": provenance, "note": note}
 
 
-def _task_text(t: Task) -> str:
-    """One task as the sheet lists it: load, force, frequency and the entered expert inputs."""
-    parts = [f"{t.load_kg:g} kg", f"{t.force_n:g} N", f"{t.frequency_per_h:g}/h"]
-    if t.coupling is not None:
-        parts.append(f"coupling {t.coupling}")
-    if t.load_pattern is not None:
-        parts.append(f"{t.load_pattern} load")
-    if t.wrist_bend_deg is not None:
-        parts.append(f"wrist bend {t.wrist_bend_deg:g}°")
-    if t.muscle_use is not None:
-        parts.append("muscle use " + ("yes" if t.muscle_use else "no"))
-    parts += [label for name, label in TASK_FLAGS.items() if getattr(t, name)]
-    return f"{t.name}: {', '.join(parts)}"
-
-
-def _tasks(station: Station) -> str:
-    return "; ".join(_task_text(t) for t in station.tasks)
-
-
 def initial_fields(
     station: Station,
     worker: Worker,
@@ -231,7 +212,7 @@ def initial_fields(
         "station.line": sourced(station.line, "entered", station_note),
         "station.name": sourced(station.name, "entered", station_note),
         "station.cycle_time_s": sourced(station.cycle_time_s, "entered", station_note),
-        "station.tasks": sourced(_tasks(station) or "none", "entered", station_note),
+        "station.tasks": sourced(tasks_line(station.tasks) or "none", "entered", station_note),
         "worker.code": sourced(worker.code, "entered", worker_note),
         "worker.stature_mm": sourced(worker.stature_mm, "entered", worker_note),
         "worker.mass_kg": sourced(worker.mass_kg, "entered", worker_note),

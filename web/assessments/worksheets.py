@@ -380,7 +380,7 @@ def niosh_items(
             if freq.get("note")
             else (N_("station task's frequency") if fprov == "entered" else ""),
         ),
-        "niosh.coupling": sourced(lift["coupling"], "entered", "station task"),
+        "niosh.coupling": sourced(lift["coupling"], "entered", N_("station task")),
         "niosh.multipliers": sourced(
             f"{m['lc']:g} kg · {m['hm']:.2f} · {m['vm']:.2f} · {m['dm']:.2f} · "
             f"{m['am']:.2f} · {m['fm']:.2f} · {m['cm']:.2f}",

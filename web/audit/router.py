@@ -8,7 +8,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import HTMLResponse, Response
 
-from web.audit.sentences import change_lines, sentence
+from web.audit.sentences import change_lines, sentence, summary_words
 from web.audit.service import entries
 from web.deps import LOGGED_IN, AdminUser, SessionDep
 from web.pages import render
@@ -49,5 +49,11 @@ def audit_page(
     entity_id: Annotated[int | None, Query(ge=1, le=MAX_ID)] = None,
 ) -> Response:
     rows = entries(session, entity=entity, entity_id=entity_id)
-    ctx = {"entries": rows, "entity": entity, "sentence": sentence, "change_lines": change_lines}
+    ctx = {
+        "entries": rows,
+        "entity": entity,
+        "sentence": sentence,
+        "change_lines": change_lines,
+        "summary_words": summary_words,
+    }
     return render(request, "audit.html", ctx)

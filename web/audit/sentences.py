@@ -142,6 +142,71 @@ _DELETED = re.compile(
 )
 
 
+#: The stored summaries (English, the record's name when it was written) and their words:
+#: each pattern's groups are the user's data or numbers, shown as they are, except
+#: ``what`` (a summary itself), ``role``, ``status`` and ``kind`` (words).
+_SUMMARIES: tuple[tuple[re.Pattern[str], str], ...] = (
+    (re.compile(r"^sheet for session (?P<id>\d+)$"), N_("sheet for session %(id)s")),
+    (
+        re.compile(r"^sheet (?P<id>\d+) \(revision (?P<rev>\d+)\) of session (?P<sid>\d+)$"),
+        N_("sheet %(id)s (revision %(rev)s) of session %(sid)s"),
+    ),
+    (re.compile(r"^revision of (?P<what>.+)$"), N_("revision of %(what)s")),
+    (
+        re.compile(r"^(?P<file>.+) of worker (?P<code>\S+) at (?P<station>.+)$"),
+        N_("%(file)s of worker %(code)s at %(station)s"),
+    ),
+    (
+        re.compile(r"^registration of (?P<n>\d+) sensors?$"),
+        N_("registration of %(n)s sensors"),
+    ),
+    (
+        re.compile(r"^analysis of session (?P<id>\d+): (?P<status>\w+)$"),
+        N_("analysis of session %(id)s: %(status)s"),
+    ),
+    (re.compile(r"^lifts marked in session (?P<id>\d+)$"), N_("lifts marked in session %(id)s")),
+    (re.compile(r"^task marks of session (?P<id>\d+)$"), N_("task marks of session %(id)s")),
+    (
+        re.compile(r"^segment lengths of worker (?P<code>\S+) measured from session (?P<id>\d+)$"),
+        N_("segment lengths of worker %(code)s measured from session %(id)s"),
+    ),
+    (re.compile(r"^worker (?P<code>\S+)$"), N_("worker %(code)s")),
+    (re.compile(r"^user (?P<name>\S+) \((?P<role>\w+)\)$"), N_("user %(name)s (%(role)s)")),
+    (
+        re.compile(r"^(?P<kind>user|address) (?P<key>'.*') locked after (?P<n>\d+) failed logins$"),
+        N_("%(kind)s %(key)s locked after %(n)s failed logins"),
+    ),
+    (
+        re.compile(
+            r"^(?P<kind>user|address) (?P<key>'.*') unlocked after (?P<n>\d+) failed logins$"
+        ),
+        N_("%(kind)s %(key)s unlocked after %(n)s failed logins"),
+    ),
+    (
+        re.compile(r"^population (?P<name>.+) \((?P<source>.+)\)$"),
+        N_("population %(name)s (%(source)s)"),
+    ),
+    (re.compile(r"^station (?P<label>.+)$"), N_("station %(label)s")),
+)
+_SUMMARY_WORDS = {"what", "role", "status", "kind"}
+#: Words of the summaries above (a throttled login is a user name or an address).
+SUMMARY_WORDS: tuple[str, ...] = (N_("address"), N_("(login throttle)"))
+
+
+def summary_words(summary: str) -> str:
+    """A stored summary in the reader's language where its form is known (names, codes and
+    numbers as stored), else as it is."""
+    for pattern, message in _SUMMARIES:
+        m = pattern.match(summary)
+        if m:
+            args = {
+                k: (summary_words(v) if k == "what" else _(v)) if k in _SUMMARY_WORDS else v
+                for k, v in m.groupdict().items()
+            }
+            return _(message) % args
+    return summary
+
+
 def erasure_sentence(e: AuditEntry) -> str | None:
     """A worker's erasure in the reader's language, naming the pseudonym (never the erased
     code) and what was pseudonymised, deleted and kept, from the stored summary
@@ -186,10 +251,11 @@ def sentence(e: AuditEntry) -> str:
             return erased
     named = f"{_(ENTITIES.get(e.entity, e.entity))} {e.entity_id or ''}".strip()
     what = (e.summary or named) if current() == DEFAULT else named
+    user = _(e.username) if e.username == "(login throttle)" else e.username
     template = SENTENCES.get(e.action)
     if template is None:
-        return _(OTHER) % {"user": e.username, "action": e.action, "what": what}
-    return _(template) % {"user": e.username, "what": what}
+        return _(OTHER) % {"user": user, "action": e.action, "what": what}
+    return _(template) % {"user": user, "what": what}
 
 
 def change_lines(e: AuditEntry) -> list[str]:
