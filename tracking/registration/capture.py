@@ -75,6 +75,8 @@ def check_clock(stream: SensorStream) -> None:
             " (timestamps must increase); check the sensor PC's time synchronisation and "
             "register again",
             sensor=stream.sensor_id,
+            code="clock_back",
+            params={"ms": round(float(-dt[i]) / 1e6, 1), "frame": int(stream.frame_number[i + 1])},
         )
     expected = np.diff(stream.frame_number) * KINECT2_PERIOD_NS
     jump = np.flatnonzero(np.abs(dt - expected) > CLOCK_JUMP_NS)
@@ -86,6 +88,11 @@ def check_clock(stream: SensorStream) -> None:
             f"{int(np.diff(stream.frame_number)[i])}); check the sensor PC's time "
             "synchronisation and register again",
             sensor=stream.sensor_id,
+            code="clock_jump",
+            params={
+                "ms": round(float(dt[i] - expected[i]) / 1e6),
+                "frame": int(stream.frame_number[i + 1]),
+            },
         )
 
 
@@ -111,6 +118,8 @@ def capture_neck(
             f"{crowded} of {person_frames} frames show two or more people; registration needs "
             "exactly one person walking (ask everyone else to leave the tracking area)",
             sensor=stream.sensor_id,
+            code="crowded",
+            params={"crowded": crowded, "frames": person_frames},
         )
     single = body_ok & (per_frame[stream.body_frame] == 1)
     sel = np.flatnonzero(single)
@@ -135,7 +144,9 @@ def capture(
     if len(recording.sensors) < 2:
         raise RegistrationError(
             f"the recording has {len(recording.sensors)} sensor(s); registration relates at "
-            "least two sensors"
+            "least two sensors",
+            code="too_few_sensors",
+            params={"n": len(recording.sensors)},
         )
     tracks: dict[str, NeckTrack] = {}
     for info in recording.sensors:
@@ -149,6 +160,7 @@ def capture(
     if all(len(t) == 0 for t in tracks.values()):
         raise RegistrationError(
             "no sensor saw a person with a tracked neck; one person must walk through the "
-            "overlapping views"
+            "overlapping views",
+            code="nobody_seen",
         )
     return tracks

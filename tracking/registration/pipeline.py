@@ -182,6 +182,10 @@ class PairFailed:
     sensor_b: str
     reason: str
     n_pairs: int = 0
+    #: The case for machines (a client translates by it, with ``params``); empty for a
+    #: reason of the fit itself.
+    code: str = ""
+    params: dict[str, Any] = field(default_factory=dict)
 
     def __bool__(self) -> bool:
         return False
@@ -297,6 +301,8 @@ def register_pair(
             a.sensor_id,
             b.sensor_id,
             f"too few neck samples ({len(a)} and {len(b)}; {config.min_pairs} needed)",
+            code="few_samples",
+            params={"a": len(a), "b": len(b), "needed": config.min_pairs},
         )
     offset = 0
     if config.clock is ClockMode.estimate:
@@ -310,6 +316,7 @@ def register_pair(
                 b.sensor_id,
                 "no clock offset makes the two neck trajectories agree: the views may not "
                 "overlap, or the person was not the same",
+                code="no_offset",
             )
     pairs = pair(a, shifted(b, offset), max_gap_ns=config.max_gap_ns)
     if len(pairs) < config.min_pairs:
@@ -319,6 +326,8 @@ def register_pair(
             f"only {len(pairs)} instants where both see the person ({config.min_pairs} needed): "
             "walk where both views overlap",
             len(pairs),
+            code="few_instants",
+            params={"n": len(pairs), "needed": config.min_pairs},
         )
     if config.method == "neck_icp":
         return _register_neck_icp(a, b, pairs, offset, config)
@@ -752,15 +761,25 @@ def register_tracks(
     say = progress or (lambda _m: None)
     ids = list(tracks)
     if len(ids) < 2:
-        raise RegistrationError(f"{len(ids)} sensor(s); registration relates at least two")
+        raise RegistrationError(
+            f"{len(ids)} sensor(s); registration relates at least two",
+            code="too_few_sensors",
+            params={"n": len(ids)},
+        )
     master = config.master or ids[0]
     if master not in tracks:
-        raise RegistrationError(f"master {master!r} is not a sensor of the recording ({ids})")
+        raise RegistrationError(
+            f"master {master!r} is not a sensor of the recording ({ids})",
+            code="unknown_master",
+            params={"master": master, "sensors": ids},
+        )
     empty = [s for s in ids if len(tracks[s]) < config.min_pairs]
     if empty:
         raise RegistrationError(
             f"sensor(s) {empty} saw no person long enough ({config.min_pairs} samples with a "
-            "tracked neck needed): walk through their views, or check that they are running"
+            "tracked neck needed): walk through their views, or check that they are running",
+            code="saw_nobody",
+            params={"sensors": empty, "needed": config.min_pairs},
         )
     results: list[PairRegistration | PairFailed] = []
     for sa, sb in combinations(ids, 2):
@@ -782,7 +801,19 @@ def register_tracks(
         )
         raise RegistrationError(
             f"sensor(s) {unreachable} cannot be linked to the master {master!r}: no pair with "
-            f"enough overlap ({lacking})"
+            f"enough overlap ({lacking})",
+            code="unlinked",
+            params={
+                "sensors": unreachable,
+                "master": master,
+                "pairs": [
+                    {"sensors": [r.sensor_a, r.sensor_b], "reason": r.reason}
+                    | ({"code": r.code, **r.params} if r.code else {})
+                    for r in results
+                    if isinstance(r, PairFailed)
+                    and (r.sensor_a in unreachable or r.sensor_b in unreachable)
+                ],
+            },
         )
     chains = cross_validate(graph, master, graph.best_chains(master))
     chain_poses = {s: c.cam_to_master for s, c in chains.items()}

@@ -17,6 +17,12 @@ the same way, and adds:
                                          anchored in the station's frame)
 =======================================  ================================================
 
+Hints and a failure come in English and by code, for a client to say in its user's language
+(``progress.hint_codes``: ``no_common_view``, ``several_people``, ``cut_short``, each with its
+sensors and figures; ``failure_code`` and ``failure_params``, from
+:class:`~tracking.registration.errors.RegistrationError`); refusals carry a ``code`` too
+(:mod:`~tracking.services.refusals`).
+
 Control routes need the bearer token as the sensor service's do; a closed service
 (``open_read`` off) needs it for every route, status and registration progress included.
 It reads the sensors with ``FusionSettings.sensor_token`` (closed sensors need it).
@@ -40,7 +46,7 @@ from typing import Annotated, Any
 
 import httpx
 import numpy as np
-from fastapi import FastAPI, HTTPException, Query
+from fastapi import FastAPI, Query
 from pydantic import BaseModel, Field
 
 from tracking.body import Joint, SensorFrame, TrackingState
@@ -57,6 +63,7 @@ from tracking.services.json_repr import FrameArrays
 from tracking.services.keys import auth_header
 from tracking.services.pacing import FusionPacer
 from tracking.services.poller import SensorPoller
+from tracking.services.refusals import Refusal
 from tracking.services.sensor_app import (
     ServiceSettings,
     create_sensor_app,
@@ -139,6 +146,9 @@ class _Capture:
         self.result: dict[str, Any] | None = None
         self.extrinsics: Extrinsics | None = None
         self.failure: str | None = None
+        #: The failure's case for machines and its figures (``RegistrationError.code``).
+        self.failure_code: str | None = None
+        self.failure_params: dict[str, Any] = {}
         self.running = False
         #: Set once the window's frames are in (see :meth:`complete`).
         self.done = False
@@ -207,23 +217,39 @@ class _Capture:
                     )
                     common = int(np.sum(near < 50_000_000))
                 counted.append((a, b, common))
-        hints = [
-            f"{a} and {b} have no common view yet: walk where both see you"
+        # Each hint in English and by its code (``hint_codes``, with its sensors and
+        # figures), so that a client says it in its user's language.
+        coded: list[tuple[str, dict[str, Any]]] = [
+            (
+                f"{a} and {b} have no common view yet: walk where both see you",
+                {"code": "no_common_view", "sensors": [a, b]},
+            )
             for a, b, n in counted
             if n == 0
         ]
-        hints += [
-            f"{sid} sees {n} frames with several people: only one person may walk"
+        coded += [
+            (
+                f"{sid} sees {n} frames with several people: only one person may walk",
+                {"code": "several_people", "sensor": sid, "frames": n},
+            )
             for sid, n in crowded.items()
             if n > 10
         ]
         covered = [c for c in counted if c[2] >= PAIR_SAMPLES_NEEDED]
         if self.cut_short:
-            hints.append(
-                "no frames after the capture's end from "
-                + ", ".join(self.cut_short)
-                + f" within {CAPTURE_PATIENCE_S:.0f} s: registered without their last part"
+            coded.append(
+                (
+                    "no frames after the capture's end from "
+                    + ", ".join(self.cut_short)
+                    + f" within {CAPTURE_PATIENCE_S:.0f} s: registered without their last part",
+                    {
+                        "code": "cut_short",
+                        "sensors": list(self.cut_short),
+                        "patience_s": CAPTURE_PATIENCE_S,
+                    },
+                )
             )
+        hints = [text for text, _code in coded]
         return {
             "elapsed_s": round(min(time.monotonic() - self.started, self.seconds), 2),
             "seconds": self.seconds,
@@ -231,6 +257,7 @@ class _Capture:
             "pairs": [{"sensors": [a, b], "samples": n} for a, b, n in counted],
             "pairs_covered": len(covered),
             "hints": hints,
+            "hint_codes": [code for _text, code in coded],
         }
 
     def recording(self) -> Recording:
@@ -497,6 +524,8 @@ class FusionSource:
             cap.result = result.extrinsics.to_dict()
         except ErgotrackError as exc:
             cap.failure = str(exc)
+            cap.failure_code = getattr(exc, "code", None) or "registration_failed"
+            cap.failure_params = dict(getattr(exc, "params", None) or {})
         finally:
             cap.done = True
             cap.running = False
@@ -594,9 +623,11 @@ def create_fusion_app(
         seconds: Annotated[float, Query(gt=1, le=120)] = 10.0,
     ) -> dict[str, Any]:
         if source.capture is not None and source.capture.running:
-            raise HTTPException(409, "a registration capture is already running")
+            raise Refusal(409, "capture_running", "a registration capture is already running")
         if not any(n.online for n in source._nodes()):
-            raise HTTPException(409, "no sensor service is online: nothing to register")
+            raise Refusal(
+                409, "no_sensor_online", "no sensor service is online: nothing to register"
+            )
         task = asyncio.get_running_loop().create_task(source.register(seconds))
         tasks.add(task)
         task.add_done_callback(tasks.discard)
@@ -615,6 +646,8 @@ def create_fusion_app(
             "state": state,
             "progress": cap.progress(),
             "failure": cap.failure,
+            "failure_code": cap.failure_code,
+            "failure_params": cap.failure_params,
             "result": cap.result,
         }
 
@@ -622,13 +655,13 @@ def create_fusion_app(
     def accept(anchor: Anchor | None = None) -> dict[str, Any]:
         cap = source.capture
         if cap is None or cap.extrinsics is None:
-            raise HTTPException(409, "no registration result to accept")
+            raise Refusal(409, "no_result", "no registration result to accept")
         extrinsics = cap.extrinsics
         if anchor is not None:
             try:
                 extrinsics = extrinsics.anchored(anchor.station_from_world, note=anchor.note)
             except ErgotrackError as exc:
-                raise HTTPException(422, f"anchor: {exc}") from None
+                raise Refusal(422, "bad_anchor", f"anchor: {exc}", {"reason": str(exc)}) from None
         source.use(extrinsics)
         stored = None
         if settings.extrinsics_path is not None:

@@ -49,6 +49,7 @@ from tracking.services.buffer import FrameBuffer
 from tracking.services.json_repr import frame_to_json
 from tracking.services.keys import bearer_matches
 from tracking.services.loop_watch import LoopWatch
+from tracking.services.refusals import Refusal, install_refusals
 from tracking.services.sources import FrameSource
 from tracking.services.turtle_repr import frame_graph
 
@@ -104,7 +105,11 @@ def guards(settings: ServiceSettings) -> Guards:
 
     async def require_control(authorization: Annotated[str | None, Header()] = None) -> None:
         if settings.token is None:
-            raise HTTPException(403, "control is disabled: the service was started without a token")
+            raise Refusal(
+                403,
+                "control_disabled",
+                "control is disabled: the service was started without a token",
+            )
         if not bearer_matches(authorization, settings.token):
             raise HTTPException(
                 401,
@@ -199,6 +204,7 @@ def create_sensor_app(source: FrameSource, settings: ServiceSettings | None = No
         lifespan=lifespan,
     )
     app.state.service = service
+    install_refusals(app)
 
     guard = guards(settings)
     read = guard.read
@@ -292,7 +298,7 @@ def create_sensor_app(source: FrameSource, settings: ServiceSettings | None = No
         if after is not None and wait > 0:
             frame = await service.buffer.wait_newer(after, wait) or frame
         if frame is None:
-            raise HTTPException(404, "no frame yet: the source has not delivered one")
+            raise Refusal(404, "no_frame_yet", "no frame yet: the source has not delivered one")
         if after is not None and frame.frame_number <= after:
             return Response(status_code=304, headers=_etag([frame]))
         if if_none_match is not None and if_none_match.strip('W/"') == str(frame.frame_number):
@@ -348,7 +354,7 @@ def create_sensor_app(source: FrameSource, settings: ServiceSettings | None = No
     def latest_or_404() -> SensorFrame:
         frame = service.buffer.latest
         if frame is None:
-            raise HTTPException(404, "no frame yet: the source has not delivered one")
+            raise Refusal(404, "no_frame_yet", "no frame yet: the source has not delivered one")
         return frame
 
     def body_status(frame: SensorFrame) -> list[dict[str, Any]]:

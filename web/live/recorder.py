@@ -19,6 +19,9 @@ from tracking.body import SensorFrame
 from tracking.conventions import NS_PER_S
 from tracking.recording import Recording, SensorInfo, SensorStream
 from web.errors import AppError, Conflict
+from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
+from web.i18n.notes import Note, msg, render
 from web.rig.link import FusionLink
 
 #: How long one read of the fusion service waits for new frames.
@@ -46,7 +49,9 @@ class LiveRecording:
     frames: list[SensorFrame] = field(default_factory=list)
     marks: list[tuple[str, int, int]] = field(default_factory=list)
     open_mark: OpenMark | None = None
-    problem: str = ""
+    #: What keeps frames from coming, as a structured note (``web.i18n.notes``): each
+    #: viewer reads it in their language (this thread has none).
+    problem: Note = ""
     stop: threading.Event = field(default_factory=threading.Event)
     thread: threading.Thread | None = None
     #: Frames up to this number were fused before the start (not recorded).
@@ -62,7 +67,7 @@ class LiveRecording:
                 frames = self.link.frames_since(since, POLL_WAIT_S)
                 self.problem = ""
             except AppError as exc:
-                self.problem = exc.message
+                self.problem = getattr(exc, "note", None) or exc.message
                 self.stop.wait(POLL_WAIT_S)
                 continue
             with self.lock:
@@ -72,8 +77,9 @@ class LiveRecording:
                         self.with_person += bool(f.bodies)
                     since = max(since, f.frame_number)
                 if len(self.frames) >= MAX_FRAMES:
-                    self.problem = (
-                        f"frame limit ({MAX_FRAMES}) reached: stop to store the recording"
+                    self.problem = msg(
+                        N_("frame limit (%(n)s) reached: stop to store the recording"),
+                        n=str(MAX_FRAMES),
                     )
 
     def now_ns(self) -> int:
@@ -108,7 +114,7 @@ class LiveRecording:
             "elapsed_s": round(span / NS_PER_S, 2),
             "marks": marks,
             "open_task": self.open_mark.name if self.open_mark else None,
-            "problem": self.problem,
+            "problem": render(self.problem) if self.problem else "",
         }
 
     def _t0(self) -> int:
@@ -122,7 +128,7 @@ class LiveRecording:
 
     def mark_end(self) -> None:
         if self.open_mark is None:
-            raise Conflict("no task is open: start one first")
+            raise Conflict(_("no task is open: start one first"))
         self._close(self.now_ns())
 
     def _close(self, now: int) -> None:
@@ -178,8 +184,8 @@ class LiveRecorder:
         with self._lock:
             if self.current is not None:
                 raise Conflict(
-                    f"a recording is already running (since {self.current.started_at:%H:%M:%S} "
-                    "UTC): stop it first"
+                    _("a recording is already running (since %(time)s UTC): stop it first")
+                    % {"time": f"{self.current.started_at:%H:%M:%S}"}
                 )
             self.current = rec
         rec.thread = threading.Thread(target=rec.run, name="live-recording", daemon=True)
@@ -189,7 +195,7 @@ class LiveRecorder:
     def running(self) -> LiveRecording:
         rec = self.current
         if rec is None:
-            raise Conflict("no recording is running: start one first")
+            raise Conflict(_("no recording is running: start one first"))
         return rec
 
     def take(self) -> LiveRecording:

@@ -18,6 +18,7 @@ from starlette.concurrency import run_in_threadpool
 from tracking.body import SensorFrame
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
 from web.errors import AppError, Conflict, Invalid
+from web.i18n.catalog import gettext as _
 from web.live.inputs import LiveStation
 from web.live.recorder import LiveRecorder, LiveRecording
 from web.live.scores import LiveScorer
@@ -123,7 +124,7 @@ async def stream(
     if station_id is not None:
         with Session(engine) as session:
             if session.get(Station, station_id) is None:
-                msg = f"no station with id {station_id}"
+                msg = _("no station with id %(id)s") % {"id": station_id}
                 raise Invalid(msg, errors=[{"loc": "station_id", "msg": msg}])
     return StreamingResponse(
         live_events(link, live, request, limit, LiveStation(engine, station_id)),
@@ -158,7 +159,7 @@ def start_recording(
 ) -> dict[str, Any]:
     live = recorder(request)
     if live.current is not None:
-        raise Conflict("a recording is already running: stop it first")
+        raise Conflict(_("a recording is already running: stop it first"))
     sessions.check_refs(session, data.station_id, data.worker_id)
     link.status()  # 502 when the service cannot be reached
     rec = LiveRecording(data.station_id, data.worker_id, data.notes, user_id, link)
@@ -205,7 +206,8 @@ def stop(
     recording_, marks = rec.finish()
     if recording_ is None:
         raise Conflict(
-            f"no person was fused while recording ({len(rec.frames)} frames): nothing was stored"
+            _("no person was fused while recording (%(n)s frames): nothing was stored")
+            % {"n": len(rec.frames)}
         )
     stamp = rec.started_at.astimezone(UTC).strftime("%Y%m%d-%H%M%S")
     return sessions.import_live(

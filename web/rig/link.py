@@ -6,14 +6,15 @@ the fusion app on loopback with ``tracking.services.server.BackgroundServer`` an
 or passes any other object with these methods to ``create_app(..., fusion=...)``).
 
 Errors of the service become :class:`FusionUnavailable` (not reachable, 502 for the API) or
-:class:`FusionRefused` (it answered with an error: the message is its ``detail``).
+:class:`FusionRefused` (it answered with an error: the message is its ``detail``, said in the
+user's language by its ``code``).
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from typing import Any, Protocol
+from typing import Any, Protocol, Self
 
 import httpx
 
@@ -21,14 +22,32 @@ from tracking.body import SensorFrame
 from tracking.services import frame_from_json
 from tracking.services.keys import auth_header
 from web.errors import Conflict
-from web.i18n.catalog import gettext as _
+from web.i18n.catalog import N_
+from web.i18n.notes import Note, msg, render
+from web.rig.service_words import refusal_note
 
 
-class FusionRefused(Conflict):
-    """The fusion service answered with an error (409, its message)."""
+class _Said(Conflict):
+    """An error of the fusion link with its structured ``note`` (``web.i18n.notes``) beside
+    its message: the message is in the language of the request that met it; a reader in
+    another thread or language (a live recording's problem) renders the note instead."""
+
+    def __init__(self, message: str, *, note: Note = "", code: str = "") -> None:
+        super().__init__(message)
+        self.note: Note = note or message
+        self.code = code
+
+    @classmethod
+    def saying(cls, note: Note, *, code: str = "") -> Self:
+        return cls(render(note), note=note, code=code)
 
 
-class FusionUnavailable(Conflict):
+class FusionRefused(_Said):
+    """The fusion service answered with an error (409, its message in the user's language
+    by the service's ``code`` where it sent one, ``web.rig.service_words``)."""
+
+
+class FusionUnavailable(_Said):
     """The fusion service cannot be reached (502)."""
 
     status = 502
@@ -79,37 +98,55 @@ class HttpFusionLink:
         try:
             response = self._client.request(method, path, **kwargs)
         except httpx.HTTPError as exc:
-            raise FusionUnavailable(
-                _("the fusion service at %(url)s is not reachable (%(error)s)")
-                % {"url": self.url, "error": f"{type(exc).__name__}: {exc}"}
+            raise FusionUnavailable.saying(
+                msg(
+                    N_("the fusion service at %(url)s is not reachable (%(error)s)"),
+                    url=self.url,
+                    error=f"{type(exc).__name__}: {exc}",
+                )
             ) from None
         if response.status_code == 401:
             which = (
-                _(
+                N_(
                     "the fusion service at %(url)s refused the token: set "
                     "ERGOTRACK_FUSION_TOKEN_FILE (or ERGOTRACK_FUSION_TOKEN) to its token"
                 )
                 if self._client.headers.get("authorization")
-                else _(
+                else N_(
                     "the fusion service at %(url)s needs a token: set "
                     "ERGOTRACK_FUSION_TOKEN_FILE (or ERGOTRACK_FUSION_TOKEN) to its token"
                 )
             )
-            raise FusionRefused(which % {"url": self.url})
+            raise FusionRefused.saying(msg(which, url=self.url))
         if response.status_code >= 400:
             try:
-                detail = response.json().get("detail", response.text)
+                body = response.json()
             except ValueError:
-                detail = response.text
-            raise FusionRefused(_("the fusion service refused: %(detail)s") % {"detail": detail})
+                body = None
+            if not isinstance(body, dict):
+                body = {"detail": response.text}
+            detail = str(body.get("detail", response.text))
+            raise FusionRefused.saying(
+                msg(
+                    N_("the fusion service refused: %(detail)s"),
+                    detail=refusal_note(body.get("code"), body.get("params"), detail),
+                ),
+                code=str(body.get("code") or ""),
+            )
         if response.status_code == 304 or not response.content:
             return None  # nothing new (a 304, or an empty answer): not an error
         try:
             return response.json()
         except ValueError:
-            raise FusionRefused(
-                _("the fusion service answered %(path)s with something that is not JSON (%(body)s)")
-                % {"path": path, "body": repr(response.content[:60])}
+            raise FusionRefused.saying(
+                msg(
+                    N_(
+                        "the fusion service answered %(path)s with something that is not JSON "
+                        "(%(body)s)"
+                    ),
+                    path=path,
+                    body=repr(response.content[:60]),
+                )
             ) from None
 
     def status(self) -> dict[str, Any]:

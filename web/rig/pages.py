@@ -12,10 +12,12 @@ from web.auth.roles import OWNS_RIG
 from web.deps import LOGGED_IN, SessionDep
 from web.errors import AppError
 from web.forms import form_fields, parse
+from web.i18n.catalog import gettext as _
 from web.pages import render, submit
 from web.rig import service
 from web.rig.link import FusionLink
 from web.rig.router import RegistrationDep, RegistrationStart, RigOwner, fusion_link
+from web.rig.service_words import registration_words, rejected_words
 
 pages = APIRouter(tags=["pages"], dependencies=LOGGED_IN, include_in_schema=False)
 
@@ -26,18 +28,19 @@ def _rig(request: Request, session: Session) -> dict[str, Any]:
     if link is not None:
         try:
             ctx["status"] = link.status()
-            ctx["wizard"] = link.registration()
+            ctx["wizard"] = registration_words(link.registration())
         except AppError as exc:
             ctx["problem"] = exc.message
     rows = service.history(session)
     ctx["history"] = rows
     ctx["current"] = rows[0] if rows else None
     ctx["current_view"] = (
-        service.top_view(rows[0].extrinsics, f"Registration {rows[0].id} (in use)")
+        service.top_view(rows[0].extrinsics, _("Registration %(id)s (in use)") % {"id": rows[0].id})
         if rows
         else None
     )
     ctx["owns_rig"] = OWNS_RIG
+    ctx["rejected_words"] = rejected_words
     ctx["pairs"] = service.pair_rows(rows[0].extrinsics) if rows else []
     return ctx
 
@@ -77,7 +80,7 @@ def accept(request: Request, session: SessionDep, user: RigOwner) -> Response:
 def registration(request: Request, r: RegistrationDep) -> Response:
     ctx = {
         "r": r,
-        "view": service.top_view(r.extrinsics, f"Registration {r.id}"),
+        "view": service.top_view(r.extrinsics, _("Registration %(id)s") % {"id": r.id}),
         "pairs": service.pair_rows(r.extrinsics),
         "labels": service.quality_labels(r.extrinsics),
     }

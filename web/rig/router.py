@@ -12,9 +12,11 @@ from web.auth.models import User
 from web.auth.roles import OWNS_RIG
 from web.deps import LOGGED_IN, SessionDep, require_role
 from web.errors import NotFound
+from web.i18n.catalog import gettext as _
 from web.rig import service
 from web.rig.link import FusionLink
 from web.rig.models import RigRegistration
+from web.rig.service_words import registration_words
 from web.schemas import Input, Output, Page, PathId
 
 router = APIRouter(prefix="/api/rig", tags=["rig"], dependencies=LOGGED_IN)
@@ -24,8 +26,10 @@ def fusion_link(request: Request) -> FusionLink:
     link: FusionLink | None = request.app.state.fusion
     if link is None:
         raise NotFound(
-            "no fusion service is configured: set ERGOTRACK_FUSION_URL (and "
-            "ERGOTRACK_FUSION_TOKEN for registration)"
+            _(
+                "no fusion service is configured: set ERGOTRACK_FUSION_URL (and "
+                "ERGOTRACK_FUSION_TOKEN for registration)"
+            )
         )
     return link
 
@@ -69,8 +73,10 @@ def status(link: LinkDep) -> dict[str, Any]:
 
 @router.get("/registration")
 def registration(link: LinkDep) -> dict[str, Any]:
-    """The wizard's state: capturing / registering / done / failed, progress and result."""
-    return link.registration()
+    """The wizard's state: capturing / registering / done / failed, progress and result, as
+    the fusion service says it, with the words for the user beside (``state_text``,
+    ``failure_text``, ``progress.hint_texts``, in the user's language)."""
+    return registration_words(link.registration())
 
 
 @router.post("/registration/start")
@@ -90,8 +96,8 @@ def pending_top_view(link: LinkDep) -> Response:
     """The finished (not yet accepted) result from above."""
     result = link.registration().get("result")
     if not result:
-        raise NotFound("no registration result yet")
-    return svg(service.top_view(result, "Registration result (not accepted yet)"))
+        raise NotFound(_("no registration result yet"))
+    return svg(service.top_view(result, _("Registration result (not accepted yet)")))
 
 
 @router.get("/registrations", response_model=Page[RegistrationPublic])
@@ -107,4 +113,4 @@ def read_registration(r: RegistrationDep) -> RigRegistration:
 
 @router.get("/registrations/{registration_id}/top-view.svg", response_class=Response)
 def top_view(r: RegistrationDep) -> Response:
-    return svg(service.top_view(r.extrinsics, f"Registration {r.id}"))
+    return svg(service.top_view(r.extrinsics, _("Registration %(id)s") % {"id": r.id}))

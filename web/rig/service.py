@@ -20,9 +20,11 @@ from web.analysis.engine import AcceptedRegistration
 from web.auth.models import User
 from web.db import as_utc
 from web.errors import Conflict
+from web.i18n.catalog import gettext as _
 from web.plots import rig_top_view
 from web.rig.link import FusionLink
 from web.rig.models import RigRegistration
+from web.rig.service_words import registration_words
 
 
 def history(session: Session) -> list[RigRegistration]:
@@ -45,7 +47,7 @@ def store(
     try:
         ext = Extrinsics.from_dict(doc)
     except (ExtrinsicsError, ValidationError) as exc:
-        raise Conflict(f"the registration result is not usable: {exc}") from None
+        raise Conflict(_("the registration result is not usable: %(why)s") % {"why": exc}) from None
     rms = [p["rms_mm"] for p in ext.pairs if isinstance(p.get("rms_mm"), int | float)]
     row = RigRegistration(
         fusion_url=fusion_url[:500],
@@ -69,11 +71,9 @@ def accept(session: Session, link: FusionLink, *, user: User) -> RigRegistration
     """Accept the fusion service's finished registration: it fuses with it, we keep it."""
     state = link.registration()
     if state.get("state") != "done" or not state.get("result"):
-        raise Conflict(
-            f"no finished registration to accept (state: {state.get('state')}"
-            + (f", {state['failure']}" if state.get("failure") else "")
-            + ")"
-        )
+        words = registration_words(state)
+        why = words["state_text"] + (f", {words['failure_text']}" if state.get("failure") else "")
+        raise Conflict(_("no finished registration to accept (state: %(why)s)") % {"why": why})
     link.accept_registration()
     return store(session, state["result"], user=user, fusion_url=link.url)
 
@@ -106,10 +106,14 @@ def quality_labels(doc: dict[str, Any]) -> dict[str, str]:
     for sid, s in doc.get("sensors", {}).items():
         q = s.get("quality", {})
         if sid == doc.get("master"):
-            out[sid] = "master"
+            out[sid] = _("master")
         elif isinstance(q.get("rms_mm"), int | float):
             metric = q.get("error_metric_mm")
-            extra = f", metric {metric:.0f} mm" if isinstance(metric, int | float) else ""
+            extra = (
+                _(", metric %(mm)s mm") % {"mm": f"{metric:.0f}"}
+                if isinstance(metric, int | float)
+                else ""
+            )
             out[sid] = f"RMS {q['rms_mm']:.0f} mm{extra}"
     return out
 

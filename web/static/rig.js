@@ -23,8 +23,8 @@
 
   function show(reg) {
     wizard.dataset.state = reg.state;
-    $("wizard-state").replaceChildren(text("span", say("State:") + " "), text("strong", say(reg.state)),
-      text("span", reg.failure ? ": " + reg.failure : ""));
+    $("wizard-state").replaceChildren(text("span", say("State:") + " "), text("strong", reg.state_text || say(reg.state)),
+      text("span", reg.failure ? ": " + (reg.failure_text || reg.failure) : ""));
     const p = reg.progress;
     if (p) {
       $("wizard-progress").value = p.seconds ? p.elapsed_s / p.seconds : 0;
@@ -34,7 +34,7 @@
       for (const pair of p.pairs) {
         table.append(row(pair.sensors.join(" – "), pair.samples, pair.samples / PAIR_SAMPLES_NEEDED));
       }
-      $("hints").replaceChildren(...p.hints.map((h) => text("li", h)));
+      $("hints").replaceChildren(...(p.hint_texts || p.hints).map((h) => text("li", h)));
     }
     const done = reg.state === "done" && reg.result;
     $("result").hidden = !done;
