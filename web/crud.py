@@ -11,6 +11,7 @@ from web.audit.service import diff, record
 from web.auth.models import User
 from web.db import claim_version, utcnow
 from web.errors import Conflict, NotFound
+from web.i18n.catalog import gettext as _
 
 M = TypeVar("M", bound=SQLModel)
 
@@ -18,7 +19,10 @@ M = TypeVar("M", bound=SQLModel)
 def get_or_404(session: Session, model: type[M], row_id: int, what: str | None = None) -> M:
     row = session.get(model, row_id)
     if row is None:
-        raise NotFound(f"no {what or model.__name__.lower()} with id {row_id}")
+        raise NotFound(
+            _("no %(what)s with id %(id)s")
+            % {"what": _(what or model.__name__.lower()), "id": row_id}
+        )
     return row
 
 
@@ -67,7 +71,13 @@ def remove(session: Session, row: M, expected_version: int, *, user: User, summa
     claim_version(session, type(row), row.id, expected_version)  # type: ignore[attr-defined]
     record(session, user, "delete", row, summary=summary)
     session.delete(row)
-    commit(session, referenced=f"{summary} is still referred to (by a session or sheet)")
+    from web.audit.sentences import summary_words  # the audit's words, which import this
+
+    commit(
+        session,
+        referenced=_("%(what)s is still referred to (by a session or sheet)")
+        % {"what": summary_words(summary)},
+    )
 
 
 def commit(session: Session, *, referenced: str | None = None) -> None:
@@ -76,4 +86,6 @@ def commit(session: Session, *, referenced: str | None = None) -> None:
         session.commit()
     except IntegrityError as exc:
         session.rollback()
-        raise Conflict(referenced or f"the change conflicts with stored data: {exc.orig}") from None
+        raise Conflict(
+            referenced or _("the change conflicts with stored data: %(why)s") % {"why": exc.orig}
+        ) from None

@@ -17,6 +17,7 @@ from sqlalchemy.engine import Engine
 from sqlmodel import Session, SQLModel
 
 from web.errors import Conflict
+from web.i18n.catalog import gettext as _
 from web.settings import Settings
 
 #: Constraint names that Alembic can find again (fastapi-best-practices' convention).
@@ -110,8 +111,11 @@ def claim_version(session: Session, model: type[SQLModel], row_id: int, expected
             sa.select(table.c.version).where(table.c.id == row_id)
         ).scalar_one_or_none()
         raise Conflict(
-            f"this {model.__name__.lower()} was changed by someone else (version {current}, "
-            f"your copy is version {expected}); reload it and apply your change again",
+            _(
+                "this %(what)s was changed by someone else (version %(current)s, your copy is "
+                "version %(expected)s); reload it and apply your change again"
+            )
+            % {"what": _(model.__name__.lower()), "current": current, "expected": expected},
             current_version=current,
         )
     return expected + 1

@@ -15,6 +15,7 @@ from web.body_limit import UPLOAD_ROUTES
 from web.db import open_session
 from web.errors import Forbidden, NotAuthenticated
 from web.i18n import catalog
+from web.i18n.catalog import gettext as _
 from web.i18n.models import UserLanguage
 from web.settings import Settings
 
@@ -56,7 +57,7 @@ async def current_login(request: Request, session: SessionDep) -> Login:
     login's end on)."""
     login = find_login(session, request.cookies.get(SESSION_COOKIE))
     if login is None:
-        raise NotAuthenticated("log in first: this needs a logged-in user")
+        raise NotAuthenticated(_("log in first: this needs a logged-in user"))
     settings: Settings = request.app.state.settings
     # The login lasts ERGOTRACK_SESSION_HOURS without activity: this request is activity.
     renew_login(session, login.login, settings.session_hours, settings.session_max_hours)
@@ -94,8 +95,11 @@ async def check_csrf(request: Request, login: CurrentLogin) -> None:
         token = value if isinstance(value, str) else None
     if not same_token(token, login.login.csrf_token):
         raise Forbidden(
-            "missing or wrong CSRF token: reload the page and send the form again "
-            f"(API clients: the {CSRF_HEADER} header from GET /api/auth/me)"
+            _(
+                "missing or wrong CSRF token: reload the page and send the form again "
+                "(API clients: the %(header)s header from GET /api/auth/me)"
+            )
+            % {"header": CSRF_HEADER}
         )
 
 
@@ -108,8 +112,11 @@ def require_role(*roles: Role) -> Callable[[User], Awaitable[User]]:
 
     async def dependency(user: CurrentUser) -> User:
         if user.role not in roles:
-            names = " or ".join(str(r) for r in roles)
-            raise Forbidden(f"this needs the {names} role; you are {user.role}")
+            names = _(" or ").join(_(str(r)) for r in roles)
+            raise Forbidden(
+                _("this needs the %(names)s role; you are %(role)s")
+                % {"names": names, "role": _(str(user.role))}
+            )
         return user
 
     return dependency

@@ -11,6 +11,7 @@ from pydantic import ValidationError as PydanticValidationError
 from starlette.datastructures import FormData
 
 from web.errors import Invalid, validation_errors
+from web.i18n.catalog import gettext as _
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -100,7 +101,7 @@ def version_field(form: FormData) -> int:
     raw = form.get("version")
     if not isinstance(raw, str) or not raw.strip().isdigit():
         raise Invalid(
-            "the form has no valid version field; reload the page",
-            errors=[{"loc": "version", "msg": "missing or not a whole number"}],
+            _("the form has no valid version field; reload the page"),
+            errors=[{"loc": "version", "msg": _("missing or not a whole number")}],
         )
     return int(raw)

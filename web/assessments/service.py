@@ -21,13 +21,14 @@ from web.auth.models import User
 from web.db import utcnow
 from web.errors import Conflict, Invalid
 from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
 from web.i18n.notes import english, msg
 from web.sessions.models import RecordingSession
 from web.stations.models import Station
 from web.stations.service import station_heading
 from web.workers.models import Worker
 
-FINAL_NEVER_CHANGES = "a final sheet never changes: make a revision of it instead"
+FINAL_NEVER_CHANGES = N_("a final sheet never changes: make a revision of it instead")
 
 
 def get_assessment(session: Session, assessment_id: int) -> Assessment:
@@ -63,8 +64,11 @@ def context(session: Session, a: Assessment) -> tuple[RecordingSession, Station,
 def _recording_kept(row: RecordingSession | None) -> None:
     if row is not None and row.erased_at is not None:
         raise Conflict(
-            f"session {row.id}'s recording and analysis were erased with its worker's personal "
-            "data: it takes no new sheets or revisions"
+            _(
+                "session %(id)s's recording and analysis were erased with its worker's "
+                "personal data: it takes no new sheets or revisions"
+            )
+            % {"id": row.id}
         )
 
 
@@ -88,10 +92,10 @@ def update_assessment(
     session: Session, a: Assessment, data: AssessmentUpdate, *, user: User
 ) -> Assessment:
     if a.status == Status.FINAL:
-        raise Conflict(FINAL_NEVER_CHANGES)
+        raise Conflict(_(FINAL_NEVER_CHANGES))
     unknown = sorted(set(data.entered) - set(FIELDS))
     fixed = sorted(set(data.entered) & (set(FIELDS) - EDITABLE))
-    errors = [{"loc": f"entered.{k}", "msg": "no such field on the sheet"} for k in unknown]
+    errors = [{"loc": f"entered.{k}", "msg": _("no such field on the sheet")} for k in unknown]
     errors += [
         {"loc": f"entered.{k}", "msg": "comes from the records; not editable"} for k in fixed
     ]
@@ -154,7 +158,7 @@ def finalize(
     """Sign off: the sheet becomes final, with the signer and the time, and keeps ``records``
     (the page's station, worker, session and analysis now) as its frozen document."""
     if a.status == Status.FINAL:
-        raise Conflict("this sheet is final already")
+        raise Conflict(_("this sheet is final already"))
     now = utcnow()
     changes = {
         "status": Status.FINAL,
@@ -177,11 +181,13 @@ def finalize(
 def revise(session: Session, a: Assessment, *, user: User) -> Assessment:
     """A new draft from a final sheet (the old one stays as it is)."""
     if a.status != Status.FINAL:
-        raise Conflict("only a final sheet is revised; edit this draft itself")
+        raise Conflict(_("only a final sheet is revised; edit this draft itself"))
     _recording_kept(session.get(RecordingSession, a.session_id))
     newer = session.exec(select(Assessment).where(Assessment.revision_of_id == a.id)).first()
     if newer is not None:
-        raise Conflict(f"this sheet was revised already (sheet {newer.id}); revise the newest")
+        raise Conflict(
+            _("this sheet was revised already (sheet %(id)s); revise the newest") % {"id": newer.id}
+        )
     draft = Assessment(
         session_id=a.session_id,
         revision=a.revision + 1,

@@ -14,6 +14,7 @@ from web.auth.schemas import UserCreate
 from web.auth.security import hash_password, new_token, token_digest, verify_password
 from web.db import as_utc, utcnow
 from web.errors import Conflict
+from web.i18n.catalog import gettext as _
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,7 @@ class Login:
 def create_user(session: Session, data: UserCreate, *, by: User | None = None) -> User:
     """Add a user (committed); 409 when the name is taken."""
     if session.exec(select(User).where(User.username == data.username)).first() is not None:
-        raise Conflict(f"user {data.username!r} exists already")
+        raise Conflict(_("user '%(name)s' exists already") % {"name": data.username})
     user = User(
         username=data.username,
         full_name=data.full_name,

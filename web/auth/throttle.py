@@ -33,6 +33,7 @@ from web.auth.models import LoginThrottle as ThrottleRow
 from web.auth.models import User
 from web.db import as_utc, utcnow
 from web.errors import AppError, NotFound
+from web.i18n.catalog import gettext as _
 
 Kind = Literal["user", "address"]
 #: Who the audit log names for a lockout: no user did it.
@@ -98,17 +99,31 @@ class LoginThrottle:
         """Raise :class:`TooManyAttempts` when this user name or address may not try now."""
         now = self.clock()
         for row in self._rows(session, username, address):
-            what = "this user name" if row.kind == "user" else "logins from your address"
             if row.locked_at is not None:
                 raise TooManyAttempts(
-                    f"{what} is locked after {row.failures} failed logins: "
-                    "an administrator must unlock it",
+                    (
+                        _(
+                            "this user name is locked after %(n)s failed logins: an "
+                            "administrator must unlock it"
+                        )
+                        if row.kind == "user"
+                        else _(
+                            "logins from your address are locked after %(n)s failed logins: "
+                            "an administrator must unlock them"
+                        )
+                    )
+                    % {"n": row.failures},
                     None,
                 )
             wait = (as_utc(row.blocked_until) - now).total_seconds()
             if wait > 0:
                 raise TooManyAttempts(
-                    f"too many failed logins for {what}: try again in {math.ceil(wait)} s",
+                    (
+                        _("too many failed logins for this user name: try again in %(s)s s")
+                        if row.kind == "user"
+                        else _("too many failed logins from your address: try again in %(s)s s")
+                    )
+                    % {"s": math.ceil(wait)},
                     math.ceil(wait),
                 )
 

@@ -88,11 +88,12 @@ def _side(session: Session, session_id: int, which: str) -> Side:
     row = crud.get_or_404(session, RecordingSession, session_id, "session")
     a = get_analysis(session, session_id)
     if a is None or a.status != "done":
-        why = f": {a.error}" if a is not None and a.error else ""
-        raise Conflict(
-            f"session {session_id} ({which}) has no finished analysis{why}; analyse it first",
-            errors=[{"loc": which, "msg": "not analysed"}],
-        )
+        message = (
+            _("session %(id)s (%(which)s) has no finished analysis: %(why)s; analyse it first")
+            if a is not None and a.error
+            else _("session %(id)s (%(which)s) has no finished analysis; analyse it first")
+        ) % {"id": session_id, "which": which.upper(), "why": a.error if a is not None else ""}
+        raise Conflict(message, errors=[{"loc": which, "msg": _("not analysed")}])
     station = crud.get_or_404(session, Station, row.station_id)
     worker = crud.get_or_404(session, Worker, row.worker_id)
     return Side(row, station, worker, a.result)
@@ -168,7 +169,9 @@ def _reach(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
 def compare(session: Session, a_id: int, b_id: int) -> dict[str, Any]:
     """Everything the comparison page, its PDF and the API show."""
     if a_id == b_id:
-        raise Invalid("choose two different sessions", errors=[{"loc": "b", "msg": "same as a"}])
+        raise Invalid(
+            _("choose two different sessions"), errors=[{"loc": "b", "msg": _("same as A")}]
+        )
     a, b = _side(session, a_id, "a"), _side(session, b_id, "b")
     fa, fb = analysis_fields(a.result), analysis_fields(b.result)
     methods: list[dict[str, Any]] = []

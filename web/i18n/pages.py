@@ -9,6 +9,7 @@ from sqlmodel import Session
 from web.deps import LOGGED_IN, CurrentUser, SessionDep
 from web.errors import Invalid
 from web.i18n.catalog import DEFAULT, LANGUAGES
+from web.i18n.catalog import gettext as _
 from web.i18n.models import UserLanguage
 from web.pages import redirect
 
@@ -26,8 +27,9 @@ async def choose_language(request: Request, session: SessionDep, user: CurrentUs
     language = form.get("language")
     if language not in LANGUAGES:
         raise Invalid(
-            f"unknown language {language!r}; choose one of {', '.join(LANGUAGES)}",
-            errors=[{"loc": "language", "msg": "not offered"}],
+            _("unknown language '%(language)s'; choose one of %(languages)s")
+            % {"language": language, "languages": ", ".join(LANGUAGES)},
+            errors=[{"loc": "language", "msg": _("not offered")}],
         )
     row = session.get(UserLanguage, user.id) or UserLanguage(user_id=user.id, language=DEFAULT)  # type: ignore[arg-type]
     row.language = str(language)

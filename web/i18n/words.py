@@ -48,6 +48,12 @@ VOCABULARY: tuple[str, ...] = (
     N_("sustained"),
     N_("frequent"),
     N_("per min"),
+    # records by their model's name (not found, changed by someone else)
+    N_("assessment"),
+    N_("recordingsession"),
+    # how a worker was erased
+    N_("pseudonymised"),
+    N_("deleted"),
     # the methods' verdicts compared
     N_("agree"),
     N_("disagree"),

@@ -15,6 +15,8 @@ from web.assessments import service as assessments
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
 from web.errors import Invalid
 from web.forms import form_fields, parse
+from web.i18n.catalog import N_
+from web.i18n.catalog import gettext as _
 from web.pages import render, submit
 from web.schemas import MAX_ID
 from web.sessions import lifts, playback, service
@@ -42,10 +44,15 @@ def _form(session: Session, values: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+#: What an import form asks to choose.
+CHOOSE = {"station": N_("choose a station"), "worker": N_("choose a worker")}
+
+
 def _id(values: dict[str, Any], key: str, what: str) -> int:
     raw = str(values.get(key, ""))
     if not raw.isdigit() or len(raw) > 10 or int(raw) > MAX_ID:
-        raise Invalid(f"choose a {what}", errors=[{"loc": key, "msg": f"choose a {what}"}])
+        message = _(CHOOSE[what])
+        raise Invalid(message, errors=[{"loc": key, "msg": message}])
     return int(raw)
 
 
@@ -89,7 +96,9 @@ async def session_import(
 
     def action() -> str:
         if received is None or not received.filename:
-            raise Invalid("choose a recording file", errors=[{"loc": "file", "msg": "no file"}])
+            raise Invalid(
+                _("choose a recording file"), errors=[{"loc": "file", "msg": _("no file")}]
+            )
         row = service.import_recording(
             session,
             settings,

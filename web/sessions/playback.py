@@ -34,6 +34,7 @@ from web.analysis import skeleton_file
 from web.analysis.engine import AcceptedRegistration, Skeleton, worker_skeleton
 from web.analysis.models import SessionAnalysis
 from web.errors import Conflict, Invalid
+from web.i18n.catalog import gettext as _
 from web.kept import Kept
 from web.rig import service as rig_service
 from web.sessions.models import RecordingSession
@@ -73,7 +74,9 @@ PLAYBACKS: Kept[Playback] = Kept(CACHE_SIZE)
 def playback_of(session: Session, settings: Settings, row: RecordingSession) -> Playback:
     """The skeleton of ``row`` (cached; 409 when the recording holds none to play back)."""
     if row.erased_at is not None:
-        raise Conflict(f"session {row.id}'s recording was erased: nothing to play back")
+        raise Conflict(
+            _("session %(id)s's recording was erased: nothing to play back") % {"id": row.id}
+        )
     stored = session.execute(
         sa.select(col(SessionAnalysis.skeleton_file), col(SessionAnalysis.skeleton_sha256)).where(
             col(SessionAnalysis.session_id) == row.id
@@ -109,7 +112,9 @@ def _from_recording(
     try:
         skeleton = worker_skeleton(recording, accepted.poses, accepted.label, accepted.clocks)
     except ErgotrackError as exc:
-        raise Conflict(f"session {row.id} has no skeleton to play back: {exc}") from None
+        raise Conflict(
+            _("session %(id)s has no skeleton to play back: %(why)s") % {"id": row.id, "why": exc}
+        ) from None
     offset_s = skeleton_file.recording_offset_s(recording, skeleton.series)
     return _playback(skeleton, offset_s, "recording")
 

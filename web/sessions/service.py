@@ -29,6 +29,7 @@ from web.analysis.models import SessionAnalysis
 from web.assessments.models import Assessment, Status
 from web.auth.models import User
 from web.errors import Conflict, Invalid, TooLarge
+from web.i18n.catalog import gettext as _
 from web.rig import service as rig_service
 from web.sessions.models import RecordingSession
 from web.sessions.schemas import TaskMarksUpdate
@@ -79,7 +80,9 @@ def _refers(session: Session, station_id: int, worker_id: int) -> tuple[Station,
         raise Invalid("; ".join(e["msg"] for e in errors), errors=errors)
     assert station is not None and worker is not None
     if worker.erasure:
-        message = f"worker {worker.code} was erased: the record takes no new sessions"
+        message = _("worker %(code)s was erased: the record takes no new sessions") % {
+            "code": worker.code
+        }
         raise Invalid(message, errors=[{"loc": "worker_id", "msg": message}])
     return station, worker
 
@@ -95,8 +98,9 @@ def _receive(upload: IO[bytes], folder: Path, limit: int) -> tuple[Path, str, in
                 size += len(chunk)
                 if size > limit:
                     raise TooLarge(
-                        f"the file is larger than the import limit of {limit >> 20} MiB",
-                        errors=[{"loc": "file", "msg": "too large"}],
+                        _("the file is larger than the import limit of %(mib)s MiB")
+                        % {"mib": limit >> 20},
+                        errors=[{"loc": "file", "msg": _("too large")}],
                     )
                 digest.update(chunk)
                 out.write(chunk)
@@ -110,10 +114,17 @@ def _read(path: Path, filename: str) -> Recording:
     try:
         return read_recording(path)
     except DamagedRecordingError as exc:
-        message = f"{filename} is damaged at byte {exc.offset}: {exc.reason}; nothing was imported"
+        message = _("%(file)s is damaged at byte %(offset)s: %(why)s; nothing was imported") % {
+            "file": filename,
+            "offset": exc.offset,
+            "why": exc.reason,
+        }
     except RecordingError as exc:
-        where = f" at byte {exc.offset}" if exc.offset is not None else ""
-        message = f"{filename} is not a readable recording{where}: {exc.reason}"
+        message = (
+            _("%(file)s is not a readable recording at byte %(offset)s: %(why)s")
+            if exc.offset is not None
+            else _("%(file)s is not a readable recording: %(why)s")
+        ) % {"file": filename, "offset": exc.offset, "why": exc.reason}
     raise Invalid(message, errors=[{"loc": "file", "msg": message}])
 
 
@@ -224,8 +235,11 @@ def not_erased(row: RecordingSession) -> None:
     """A session whose recording was erased (its worker's erasure) has nothing to analyse."""
     if row.erased_at is not None:
         raise Conflict(
-            f"session {row.id}'s recording was erased with its worker's personal data; it is "
-            "kept only for the signed-off sheets that stand on it"
+            _(
+                "session %(id)s's recording was erased with its worker's personal data; it is "
+                "kept only for the signed-off sheets that stand on it"
+            )
+            % {"id": row.id}
         )
 
 
@@ -238,8 +252,12 @@ def not_frozen(session: Session, row: RecordingSession) -> None:
     ).first()
     if final is not None:
         raise Conflict(
-            f"sheet {final} of this session is final and shows its analysis: the analysis and "
-            "the task marks no longer change (import the recording again for a new session)"
+            _(
+                "sheet %(id)s of this session is final and shows its analysis: the analysis "
+                "and the task marks no longer change (import the recording again for a new "
+                "session)"
+            )
+            % {"id": final}
         )
 
 
@@ -291,7 +309,7 @@ def _store(
     try:
         station, worker = _refers(session, station_id, worker_id)
         if size == 0:
-            raise Invalid("the file is empty", errors=[{"loc": "file", "msg": "empty file"}])
+            raise Invalid(_("the file is empty"), errors=[{"loc": "file", "msg": _("empty file")}])
         recording = _read(tmp, filename)
         facts = summarize(recording)
         if not final.exists():

@@ -10,6 +10,7 @@ from sqlmodel import Session, col, func, select
 from web import crud
 from web.auth.models import User
 from web.errors import Conflict, NotFound
+from web.i18n.catalog import gettext as _
 from web.stations.models import Station, Task
 from web.stations.schemas import StationIn, StationUpdate
 
@@ -28,7 +29,7 @@ def station_heading(session: Session, station_id: int) -> Station:
     loaded with it (one query less; they would load if touched)."""
     station = session.get(Station, station_id, options=[lazyload(Station.tasks)])  # type: ignore[arg-type]
     if station is None:
-        raise NotFound(f"no station with id {station_id}")
+        raise NotFound(_("no station with id %(id)s") % {"id": station_id})
     return station
 
 
@@ -55,8 +56,9 @@ def _check_name_free(session: Session, data: StationIn, own_id: int | None = Non
     ).first()
     if clash is not None and clash.id != own_id:
         raise Conflict(
-            f"plant {data.plant!r}, line {data.line!r} already has a station named {data.name!r}",
-            errors=[{"loc": "name", "msg": "already used on this line"}],
+            _("plant '%(plant)s', line '%(line)s' already has a station named '%(name)s'")
+            % {"plant": data.plant, "line": data.line, "name": data.name},
+            errors=[{"loc": "name", "msg": _("already used on this line")}],
         )
 
 

@@ -48,6 +48,7 @@ from web.audit.service import record
 from web.auth.models import User
 from web.db import claim_version, utcnow
 from web.errors import Conflict
+from web.i18n.catalog import gettext as _
 from web.sessions.models import RecordingSession
 from web.settings import Settings
 from web.workers.models import Worker
@@ -199,12 +200,17 @@ def erase(
     """Erase ``worker`` as ``mode`` says, if ``token`` is still the current :func:`plan`'s
     (409 otherwise, or when the worker was erased already); audited in one transaction."""
     if worker.erasure == ERASURE["delete"] or (worker.erasure and mode == "pseudonymise"):
-        raise Conflict(f"worker {worker.code} was erased already ({worker.erasure})")
+        raise Conflict(
+            _("worker %(code)s was erased already (%(how)s)")
+            % {"code": worker.code, "how": _(str(worker.erasure))}
+        )
     now_plan = plan(session, worker)
     if token != now_plan.token or version != worker.version:
         raise Conflict(
-            "the worker's data changed since the erasure was reviewed (a new session, sheet or "
-            "edit); review what will happen again"
+            _(
+                "the worker's data changed since the erasure was reviewed (a new session, "
+                "sheet or edit); review what will happen again"
+            )
         )
     worker.version = claim_version(session, Worker, worker.id, version)  # type: ignore[arg-type]
     old_code = worker.code

@@ -20,6 +20,7 @@ from web._columns import jsonable
 from web.auth.models import User
 from web.db import utcnow
 from web.errors import Conflict, Invalid
+from web.i18n.catalog import gettext as _
 from web.sessions import playback
 from web.sessions.models import RecordingSession
 from web.settings import Settings
@@ -57,7 +58,10 @@ def measure(
     """Measure ``worker``'s segment lengths from their session ``session_id`` and store them
     (422 for a session of someone else or none, 409 for an old ``version`` or no bone seen)."""
     if worker.erasure:
-        raise Conflict(f"worker {worker.code} was erased: the record takes no measurements")
+        raise Conflict(
+            _("worker %(code)s was erased: the record takes no measurements")
+            % {"code": worker.code}
+        )
     row = session.get(RecordingSession, session_id)
     if row is None:
         raise _bad(f"no session with id {session_id}")
@@ -67,7 +71,8 @@ def measure(
     lengths = measure_bone_lengths(skeleton.series)
     if not (lengths.frames > 0).any():
         raise Conflict(
-            f"session {session_id}: no bone had both joints tracked in any frame; nothing stored"
+            _("session %(id)s: no bone had both joints tracked in any frame; nothing stored")
+            % {"id": session_id}
         )
     now = utcnow()
     bones = lengths.to_dict()

@@ -9,6 +9,7 @@ from sqlmodel import Session, col, select
 from web import crud
 from web.auth.models import User
 from web.errors import Conflict
+from web.i18n.catalog import gettext as _
 from web.settings import Settings
 from web.workers.models import Worker
 from web.workers.schemas import WorkerIn, WorkerUpdate
@@ -30,8 +31,8 @@ def _check_code_free(session: Session, code: str, own_id: int | None = None) -> 
     clash = session.exec(select(Worker).where(Worker.code == code)).first()
     if clash is not None and clash.id != own_id:
         raise Conflict(
-            f"worker code {code!r} is used already",
-            errors=[{"loc": "code", "msg": "already used by another worker"}],
+            _("worker code '%(code)s' is used already") % {"code": code},
+            errors=[{"loc": "code", "msg": _("already used by another worker")}],
         )
 
 
@@ -45,8 +46,8 @@ def check_not_erased(worker: Worker) -> None:
     """An erased worker's record is a pseudonym only: it takes no edits and no new sessions."""
     if worker.erasure:
         raise Conflict(
-            f"worker {worker.code} was erased ({worker.erasure}): the record takes no edits "
-            "and no new sessions"
+            _("worker %(code)s was erased (%(how)s): the record takes no edits and no new sessions")
+            % {"code": worker.code, "how": _(str(worker.erasure))}
         )
 
 
@@ -74,9 +75,12 @@ def delete_worker(
     p = erasure.plan(session, worker)
     if p.sessions:
         raise Conflict(
-            f"worker {worker.code} has {len(p.sessions)} session(s): review the erasure first "
-            f"(GET /api/workers/{worker.id}/erasure) and choose to pseudonymise or delete",
-            errors=[{"loc": "mode", "msg": "choose pseudonymise or delete"}],
+            _(
+                "worker %(code)s has %(n)s session(s): review the erasure first "
+                "(GET /api/workers/%(id)s/erasure) and choose to pseudonymise or delete"
+            )
+            % {"code": worker.code, "n": len(p.sessions), "id": worker.id},
+            errors=[{"loc": "mode", "msg": _("choose pseudonymise or delete")}],
         )
     erasure.erase(
         session, settings, worker, mode="delete", version=version, token=p.token, user=user
