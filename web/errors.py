@@ -32,6 +32,7 @@ from starlette.routing import Match, Router
 from starlette.types import Scope
 
 from web.error_words import in_words
+from web.i18n.catalog import gettext as _
 
 
 class AppError(Exception):
@@ -107,17 +108,19 @@ def install_error_handlers(app: FastAPI) -> None:
         assert isinstance(exc, RequestValidationError)
         errors = validation_errors(exc.errors())
         message = "; ".join(f"{e['loc']}: {e['msg']}" for e in errors)
-        return render_error(request, 422, f"invalid input: {message}", errors)
+        return render_error(
+            request, 422, _("invalid input: %(errors)s") % {"errors": message}, errors
+        )
 
     async def on_http_error(request: Request, exc: Exception) -> Response:
         assert isinstance(exc, StarletteHTTPException)
         message = str(exc.detail)
         limit = request.scope.get(MAX_BODY_SIZE_SCOPE_KEY)
         if exc.status_code == 413 and isinstance(limit, int):
-            message = (
-                f"the request is larger than its limit of {limit / (1 << 20):.0f} MiB "
-                "(recording imports: ERGOTRACK_UPLOAD_MAX_MB); nothing was received or stored"
-            )
+            message = _(
+                "the request is larger than its limit of %(mib)s MiB (recording imports: "
+                "ERGOTRACK_UPLOAD_MAX_MB); nothing was received or stored"
+            ) % {"mib": f"{limit / (1 << 20):.0f}"}
         response = render_error(request, exc.status_code, message)
         # 405 carries ``Allow``, 401 ``WWW-Authenticate``: kept (RFC 9110).
         response.headers.update(exc.headers or {})

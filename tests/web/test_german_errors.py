@@ -63,7 +63,16 @@ def test_the_json_errors_speak_the_users_language(app: FastAPI) -> None:
     taken = german.post("/api/workers", json=WORKER).json()
     assert taken["error"] == "die Werker-Kennung „W-017“ ist bereits vergeben"
     assert taken["errors"][0]["msg"] == "schon für einen anderen Werker vergeben"
-    for body in (twice.json(), taken):
+    # A value out of range: pydantic's words translated, and the sentence around them.
+    bad = german.post("/api/stations", json={**STATION, "name": "Neu", "cycle_time_s": -1})
+    assert bad.status_code == 422
+    assert bad.json()["error"].startswith("ungültige Eingabe: cycle_time_s: "), bad.json()
+    assert (
+        english.post("/api/stations", json={**STATION, "name": "New", "cycle_time_s": -1})
+        .json()["error"]
+        .startswith("invalid input: cycle_time_s: ")
+    )
+    for body in (twice.json(), taken, bad.json()):
         assert not ENGLISH.search(body["error"]), body
 
 

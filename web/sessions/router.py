@@ -18,6 +18,7 @@ from web.analysis.service import get_analysis
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
 from web.errors import Invalid, NotFound
 from web.etags import revalidated
+from web.i18n.catalog import gettext as _
 from web.schemas import MAX_ID, Page, PathId
 from web.sessions import lifts, playback, service
 from web.sessions.models import RecordingSession
@@ -124,7 +125,9 @@ async def read_session(row: SessionRowDep) -> RecordingSession:
 async def analysis_of(session: SessionDep, row: SessionRowDep) -> SessionAnalysis:
     found = get_analysis(session, row.id)  # type: ignore[arg-type]
     if found is None:
-        raise NotFound(f"session {row.id} has no analysis yet: POST .../analysis runs it")
+        raise NotFound(
+            _("session %(id)s has no analysis yet: POST .../analysis runs it") % {"id": row.id}
+        )
     return found
 
 
@@ -204,7 +207,9 @@ async def key_frame(
     With an ``ETag``, as the plots."""
     found = analysis_for_view(session, row.id)  # type: ignore[arg-type]
     if found is None:
-        raise NotFound(f"session {row.id} has no analysis yet: POST .../analysis runs it")
+        raise NotFound(
+            _("session %(id)s has no analysis yet: POST .../analysis runs it") % {"id": row.id}
+        )
     frames = views.drawn_key_frames(*found)
     if not 0 <= index < len(frames):
         raise NotFound(f"no key frame {index}; this analysis has {len(frames)}")

@@ -28,6 +28,7 @@ from starlette.requests import Request
 
 from web.auth.security import same_token
 from web.errors import Forbidden, Invalid, TooLarge
+from web.i18n.catalog import gettext as _
 
 if TYPE_CHECKING:  # a typed dict the library declares for type checkers only
     from python_multipart.multipart import MultipartCallbacks
@@ -117,15 +118,17 @@ class _Reader:
             )
         if self._out is not None or self.file_done:
             raise Invalid(
-                "send one recording per import",
-                errors=[{"loc": self.file_field, "msg": "more than one file"}],
+                _("send one recording per import"),
+                errors=[{"loc": self.file_field, "msg": _("more than one file")}],
             )
         if self.csrf_token is not None and not same_token(
             self.form.fields.get("csrf_token"), self.csrf_token
         ):
             raise Forbidden(
-                "missing or wrong CSRF token (it must come before the file): reload the page "
-                "and send the form again"
+                _(
+                    "missing or wrong CSRF token (it must come before the file): reload the "
+                    "page and send the form again"
+                )
             )
         self._filename = options[b"filename"].decode("utf-8", "replace")
         fd, path = tempfile.mkstemp(prefix=".upload-", suffix=".tmp", dir=self.folder)
@@ -144,9 +147,12 @@ class _Reader:
         self._size += end - start
         if self._size > self.max_file_bytes:
             raise TooLarge(
-                f"the file is larger than the import limit of {self.max_file_bytes >> 20} MiB "
-                "(ERGOTRACK_UPLOAD_MAX_MB); nothing was stored",
-                errors=[{"loc": self.file_field, "msg": "too large"}],
+                _(
+                    "the file is larger than the import limit of %(mib)s MiB "
+                    "(ERGOTRACK_UPLOAD_MAX_MB); nothing was stored"
+                )
+                % {"mib": self.max_file_bytes >> 20},
+                errors=[{"loc": self.file_field, "msg": _("too large")}],
             )
         self.pending.append(data[start:end])
 
@@ -241,8 +247,8 @@ async def stream_form(
         parser.finalize()
         if reader.writing:
             raise Invalid(
-                "the form ended inside its file: the upload was cut off",
-                errors=[{"loc": file_field, "msg": "incomplete"}],
+                _("the form ended inside its file: the upload was cut off"),
+                errors=[{"loc": file_field, "msg": _("incomplete")}],
             )
     except FormParserError as exc:
         reader.discard()
