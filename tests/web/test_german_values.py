@@ -90,6 +90,7 @@ def test_the_german_sheet_compare_and_audit_show_german_values(
     assert re.search(r"<small>\(Analyse der Aufnahme \d: fertig\)</small>", audit)
     assert "von Werker W-042 an Dachantenne)</small>" in audit
     assert "Greifbedingung mittel (eingegeben)" in audit
+    assert "Arbeitsplatz: 1" in audit and "Werker: 1" in audit and "station: 1" not in audit
     for english_summary in ("sheet for session", "analysis of session", "of worker"):
         assert english_summary not in audit, english_summary
     # A German sheet accepts the count it shows.

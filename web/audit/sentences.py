@@ -125,7 +125,8 @@ def field_name(key: str) -> str:
         return _(TASK_FLAGS[key])
     if key in ANGLE_WORDS:
         return _(ANGLE_WORDS[key])
-    return key.removeprefix("fields.").replace("_id", "").replace("_", " ").replace(".", " ")
+    # A reference by id ("station_id") names the record's kind, in words where known.
+    return _(key.removeprefix("fields.").replace("_id", "").replace("_", " ").replace(".", " "))
 
 
 _ERASED_AS = re.compile(r"^the personal data of worker (?P<pseudonym>\S+) \(a new pseudonym\): ")
