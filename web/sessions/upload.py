@@ -102,7 +102,7 @@ class _Reader:
         self._header_name, self._header_value = b"", b""
 
     def on_headers_finished(self) -> None:
-        _, options = parse_options_header(self._disposition)
+        _value, options = parse_options_header(self._disposition)
         name = options.get(b"name")
         if name is None:
             raise Invalid("a part of the form has no name (Content-Disposition)")
