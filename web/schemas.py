@@ -51,9 +51,14 @@ class RoundTrip(BaseModel):
 def check_same_id(sent: int | None, row_id: int | None, what: str) -> None:
     """A body's ``id`` must be the path's (a GET of one row sent back to another is a 422)."""
     from web.errors import Invalid
+    from web.i18n.catalog import gettext as _
 
     if sent is not None and sent != row_id:
-        message = f"the body is {what} {sent}, the address {what} {row_id}"
+        message = _("the body is %(what)s %(sent)s, the address %(what)s %(id)s") % {
+            "what": _(what),
+            "sent": sent,
+            "id": row_id,
+        }
         raise Invalid(message, errors=[{"loc": "id", "msg": message}])
 
 

@@ -97,7 +97,7 @@ async def import_session(
     try:
         if received is None:
             raise Invalid(
-                "no recording: send it as the form's 'file'",
+                _("no recording: send it as the form's 'file'"),
                 errors=[{"loc": "body.file", "msg": "Field required"}],
             )
         fields = import_fields(form.fields)

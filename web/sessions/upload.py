@@ -94,7 +94,7 @@ class _Reader:
     def on_header_value(self, data: bytes, start: int, end: int) -> None:
         self._header_value += data[start:end]
         if len(self._header_value) > FIELD_MAX_BYTES:
-            raise Invalid("a part's header of the form is too long")
+            raise Invalid(_("a part's header of the form is too long"))
 
     def on_header_end(self) -> None:
         if self._header_name.lower() == b"content-disposition":
@@ -105,16 +105,17 @@ class _Reader:
         _value, options = parse_options_header(self._disposition)
         name = options.get(b"name")
         if name is None:
-            raise Invalid("a part of the form has no name (Content-Disposition)")
+            raise Invalid(_("a part of the form has no name (Content-Disposition)"))
         self._name = name.decode("utf-8", "replace")
         if b"filename" not in options:
             if len(self.form.fields) >= MAX_FIELDS:
-                raise Invalid(f"the form has more than {MAX_FIELDS} fields")
+                raise Invalid(_("the form has more than %(n)s fields") % {"n": MAX_FIELDS})
             return
         if self._name != self.file_field:
             raise Invalid(
-                f"unexpected file field {self._name!r}: the recording goes in {self.file_field!r}",
-                errors=[{"loc": self._name, "msg": "unexpected file"}],
+                _("unexpected file field '%(name)s': the recording goes in '%(field)s'")
+                % {"name": self._name, "field": self.file_field},
+                errors=[{"loc": self._name, "msg": _("unexpected file")}],
             )
         if self._out is not None or self.file_done:
             raise Invalid(
@@ -139,7 +140,8 @@ class _Reader:
         if self._out is None:
             if len(self._value) + end - start > FIELD_MAX_BYTES:
                 raise Invalid(
-                    f"the form field {self._name!r} is longer than {FIELD_MAX_BYTES >> 10} KiB",
+                    _("the form field '%(name)s' is longer than %(kib)s KiB")
+                    % {"name": self._name, "kib": FIELD_MAX_BYTES >> 10},
                     errors=[{"loc": self._name or "", "msg": "too long"}],
                 )
             self._value += data[start:end]
@@ -232,8 +234,8 @@ async def stream_form(
     boundary = options.get(b"boundary")
     if ctype != b"multipart/form-data" or not boundary:
         raise Invalid(
-            "an import is sent as multipart/form-data (with its boundary), got "
-            f"{request.headers.get('content-type') or 'no Content-Type'!r}"
+            _("an import is sent as multipart/form-data (with its boundary), got %(type)s")
+            % {"type": repr(request.headers.get("content-type") or "no Content-Type")}
         )
     folder.mkdir(parents=True, exist_ok=True)
     csrf_token = getattr(request.state, "csrf_in_stream", None)
@@ -252,7 +254,9 @@ async def stream_form(
             )
     except FormParserError as exc:
         reader.discard()
-        raise Invalid(f"the form is not well-formed multipart data ({exc})") from None
+        raise Invalid(
+            _("the form is not well-formed multipart data (%(why)s)") % {"why": exc}
+        ) from None
     except BaseException:
         reader.discard()
         raise
