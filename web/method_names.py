@@ -12,6 +12,7 @@ from typing import Any
 
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import decimals_in, written
 
 #: The methods by their standard names.
 METHOD_NAMES = {
@@ -59,7 +60,7 @@ def item_words(method: str, item: str) -> str:
     ``trunk flexion (conditional)`` → "trunk flexion (conditional)", translated."""
     level = _LEVEL.match(item)
     if level:
-        return _("action level %(level)s or higher") % {"level": f"{float(level[2]):g}"}
+        return _("action level %(level)s or higher") % {"level": written(f"{float(level[2]):g}")}
     qualified = _QUALIFIED.match(item)
     if qualified:
         return f"{_(ITEM_WORDS.get(qualified[1], qualified[1]))} ({_(qualified[2])})"
@@ -111,6 +112,8 @@ def value_words(value: object) -> str:
     "green (0–25): low risk, no action"), each part translated; anything else as it is."""
     from web.stations.task_words import tasks_line_words
 
+    if isinstance(value, float):
+        return written(str(value))
     text = str(value)
     whole = _(text)
     if whole != text:
@@ -126,7 +129,7 @@ def value_words(value: object) -> str:
         category = _CATEGORY.match(head)
         head = _("AC %(n)s") % {"n": category[1]} if category else _(head)
         return f"{head}: {_(tail)}"
-    return text
+    return decimals_in(text)
 
 
 _FUSED = re.compile(

@@ -18,6 +18,7 @@ from web.forms import FormInvalid
 from web.i18n import catalog
 from web.i18n.models import UserLanguage
 from web.i18n.notes import field_note, stored_words
+from web.i18n.numbers import number
 from web.method_names import (
     ANGLE_WORDS,
     item_words,
@@ -33,7 +34,7 @@ def make_templates(directory: Path) -> Jinja2Templates:
     env = templates.env
     env.autoescape = True
     env.filters["when"] = _when
-    env.filters["num"] = _num
+    env.filters["num"] = number  # the figures in the reader's locale (decimal comma)
     env.filters["when_iso"] = _when_iso
     env.filters["method_name"] = method_name
     env.globals["item_words"] = item_words
@@ -60,14 +61,6 @@ def _first_upper(text: str) -> str:
 def _when_iso(value: str | None) -> str:
     """An ISO time kept in a JSON document (a sheet field's ``at``), as ``_when`` shows it."""
     return _when(datetime.fromisoformat(value)) if value else ""
-
-
-def _num(value: float | int | None, digits: int = 1) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, int) or float(value).is_integer():
-        return str(int(value))
-    return f"{value:.{digits}f}"
 
 
 def render(

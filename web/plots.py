@@ -14,6 +14,7 @@ import numpy.typing as npt
 
 from tracking.body import BONES, Joint
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 
 #: Text size and face on the ``<svg>`` itself: WeasyPrint does not apply page CSS inside SVG.
 FONT = 'font-size="11" font-family="DejaVu Sans, sans-serif"'
@@ -36,7 +37,8 @@ def nice_ticks(lo: float, hi: float, target: int = 5) -> list[float]:
 
 
 def _tick_text(v: float) -> str:
-    return f"{v:.10g}"
+    """A tick's label in the reader's locale (the decimal comma in German)."""
+    return written(f"{v:.10g}")
 
 
 def _gaps(x: npt.NDArray[np.float64]) -> npt.NDArray[np.bool_]:

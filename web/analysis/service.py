@@ -36,6 +36,7 @@ from web.auth.models import User
 from web.db import utcnow
 from web.i18n.catalog import current
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 from web.method_names import item_words, key_frame_words, method_name
 from web.plots import Level, line_chart, skeleton_views
 from web.sessions.models import RecordingSession
@@ -349,7 +350,7 @@ def key_frame_views(a: SessionAnalysis) -> list[dict[str, Any]]:
         pos = np.array([[np.nan] * 3 if p is None else p for p in k["positions"]], dtype=float)
         title = _("%(what)s at %(time)s s") % {
             "what": key_frame_words(k),
-            "time": f"{k['time_s']:.1f}",
+            "time": written(f"{k['time_s']:.1f}"),
         }
         out.append(k | {"svg": skeleton_views(pos, title=title, up=up, target=k.get("target"))})
     return out

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 
 Kind = Literal["int", "float", "text", "choice", "of"]
 
@@ -41,15 +42,15 @@ class Accepts:
         """The rule in words, for the hint beside the field and the error."""
         if self.kind == "int":
             return _("a whole number from %(lo)s to %(hi)s") % {
-                "lo": f"{self.lo:g}",
-                "hi": f"{self.hi:g}",
+                "lo": written(f"{self.lo:g}"),
+                "hi": written(f"{self.hi:g}"),
             }
         if self.kind == "float":
             if self.hi is None:
-                return _("a number of at least %(lo)s") % {"lo": f"{self.lo:g}"}
+                return _("a number of at least %(lo)s") % {"lo": written(f"{self.lo:g}")}
             return _("a number from %(lo)s to %(hi)s") % {
-                "lo": f"{self.lo:g}",
-                "hi": f"{self.hi:g}",
+                "lo": written(f"{self.lo:g}"),
+                "hi": written(f"{self.hi:g}"),
             }
         if self.kind == "choice":
             return _("one of %(choices)s") % {"choices": ", ".join(_(c) for c in self.choices)}

@@ -15,6 +15,7 @@ from typing import Any
 from web.audit.models import AuditEntry
 from web.i18n.catalog import DEFAULT, N_, current
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 from web.method_names import ANGLE_WORDS, skeleton_words, value_words
 
 #: One sentence per action (whole sentences, so each language orders its words).
@@ -96,7 +97,7 @@ def words(value: Any) -> str:
     if value is False:
         return _("no")
     if isinstance(value, float):
-        return f"{value:g}"
+        return written(f"{value:g}")
     if isinstance(value, dict):
         items = "; ".join(f"{field_name(str(k))} {words(v)}" for k, v in value.items())
         return items or _("empty")

@@ -23,6 +23,7 @@ from web.errors import Conflict, Invalid
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
 from web.i18n.notes import field_note
+from web.i18n.numbers import written
 from web.method_names import value_words
 from web.plots import FONT
 from web.sessions.models import RecordingSession
@@ -370,7 +371,7 @@ def value_bars(values: Sequence[dict[str, Any]]) -> str:
             f'<text x="0" y="{y + 14}">{escape(_(v["label"]))}</text>'
             f'<line x1="{left + span}" y1="{y - 2}" x2="{left + span}" y2="{y + 2 * bar + 3}" '
             f'stroke="#999"/><text class="scale-end" x="{left + span + 3}" y="{y + 14}" '
-            f'fill="#777" font-size="9">/ {scale:g}</text>'
+            f'fill="#777" font-size="9">/ {written(f"{scale:g}")}</text>'
         )
         for j, (val, fill, shown) in enumerate(((va, "#adb5bd", v["a"]), (vb, colour, v["b"]))):
             w = span * min(abs(val) / scale, 1.0)
@@ -379,7 +380,7 @@ def value_bars(values: Sequence[dict[str, Any]]) -> str:
                 f'<rect x="{left}" y="{yy}" width="{w:.1f}" height="{bar}" fill="{fill}" '
                 f'data-scale="{scale:g}"/>'
                 f'<text x="{left + w + 4:.1f}" y="{yy + 9}">'
-                f"{escape('–' if shown is None else str(shown))}</text>"
+                f"{escape('–' if shown is None else written(str(shown)))}</text>"
             )
     parts.append("</svg>")
     return "".join(parts)

@@ -24,6 +24,7 @@ from typing import Any
 
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 
 Note = str | dict[str, Any]
 
@@ -63,8 +64,10 @@ def render(note: Any, translate: Callable[[str], str] = _) -> str:
             texts = (render(p, translate) for p in note.get("parts", []))
             return str(note["join"]).join(t for t in texts if t)
         message = str(note.get("msg", ""))
+        # A number argument is written in the reader's locale; the stored English keeps it.
+        shown: Callable[[str], str] = (lambda text: text) if translate is str else written
         args = {
-            k: (render(v, translate) if isinstance(v, Mapping) else str(v))
+            k: (render(v, translate) if isinstance(v, Mapping) else shown(str(v)))
             for k, v in (note.get("args") or {}).items()
         }
         if not args:
@@ -197,6 +200,8 @@ def engine_words(text: str) -> str:
     for pattern, message in _ENGINE:
         m = pattern.match(text)
         if m:
-            args = {k: engine_words(v) if k == "why" else v for k, v in m.groupdict().items()}
+            args = {
+                k: engine_words(v) if k == "why" else written(v) for k, v in m.groupdict().items()
+            }
             return _(message) % args
     return text

@@ -18,6 +18,7 @@ from typing import get_args
 from ergonomics.inputs import LoadPattern, RebaCoupling
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import decimals_in, written
 from web.stations.expert_inputs import TASK_FLAGS
 from web.stations.models import Task
 
@@ -63,7 +64,7 @@ def _part_words(part: str) -> str:
     if value == "load" and kind in get_args(LoadPattern):
         return _("%(pattern)s load") % {"pattern": _(kind)}
     if kind == "wrist bend":
-        return _("wrist bend %(deg)s") % {"deg": value}
+        return _("wrist bend %(deg)s") % {"deg": decimals_in(value)}
     if kind == "muscle use":
         return _("muscle use %(answer)s") % {"answer": _(value)}
     return _(part)
@@ -74,7 +75,12 @@ def _task_words(text: str) -> str:
     if m is None:
         return text
     rest = [p for p in m["rest"].split(", ") if p]
-    parts = [f"{m['kg']} kg", f"{m['n']} N", f"{m['f']}/h", *(_part_words(p) for p in rest)]
+    parts = [
+        f"{written(m['kg'])} kg",
+        f"{written(m['n'])} N",
+        f"{written(m['f'])}/h",
+        *(_part_words(p) for p in rest),
+    ]
     return f"{m['name']}: {', '.join(parts)}"
 
 
