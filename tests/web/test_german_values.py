@@ -41,7 +41,7 @@ def test_the_task_line_reads_back_in_german_with_the_coupling_words() -> None:
     assert german == (
         "Batterie; Modul: links: 12 kg, 0 N, 60/h, Greifbedingung mittel, Belastungsart "
         "statisch, Handgelenksbeugung 15°, Muskelbeanspruchung ja, sitzend; "
-        "Schrauben: 0.4 kg, 30 N, 120/h, Greifbedingung schlecht; "
+        "Schrauben: 0,4 kg, 30 N, 120/h, Greifbedingung schlecht; "
         "Greifen: 1 kg, 0 N, 10/h, Greifbedingung gut"
     )
     with speaking("en"):

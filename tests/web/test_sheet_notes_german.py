@@ -72,7 +72,7 @@ def a_sheet(app: FastAPI, recording: Path) -> tuple[TestClient, int]:
 
 #: Notes the analysis of the simulated session gives, in German (one per kind of note).
 GERMAN = (
-    r"Spitze bei \d+\.\d s innerhalb der Maßnahmenstufe ≥ \d+, gehalten",  # RULA score
+    r"Spitze bei \d+,\d s innerhalb der Maßnahmenstufe ≥ \d+, gehalten",  # RULA score
     r"(Oberarmbeugung|Ellbogenbeugung|Nackenbeugung|Rumpfbeugung) -?\d+°.*Bild \d+ bei",
     r"neutrales Handgelenk angenommen",  # a default
     r"eingegeben von root",  # the expert's entry
