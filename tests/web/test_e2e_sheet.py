@@ -134,7 +134,8 @@ def check_lift_fields(page: Any, url: str, station_id: int, _: Any) -> None:
     page.click("main form button[type=submit]")
     page.wait_for_url(re.compile(r"/stations/\d+$"))
     row = page.locator("tr[data-lift-row='0']").inner_text()
-    assert row.split("\t")[1:] == ["15.5", "45", "110", "30", "30"], row
+    comma = page.get_attribute("html", "lang") == "de"  # German writes the decimal comma
+    assert row.split("\t")[1:] == ["15,5" if comma else "15.5", "45", "110", "30", "30"], row
 
 
 def check_compare(page: Any, url: str, sessions: dict[str, int], _: Any) -> None:
@@ -214,7 +215,7 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
             page.click("#save-draft")
             page.wait_for_url(sheet_url)
             rwl = row(page, "niosh.rwl_kg")
-            assert rwl.locator("input").input_value() == "11.5"
+            assert rwl.locator("input").input_value() == ("11,5" if language == "de" else "11.5")
             by = _("entered by %(name)s") % {"name": "Demo ergonomics expert"}
             assert by in rwl.inner_text(), rwl.inner_text()
             assert rula.locator("input").input_value() == rula_value
