@@ -142,3 +142,30 @@ def test_the_german_pdf_sheet_writes_the_decimal_comma(
     assert "Antenne montieren: 0,4 kg" in german and "81,5" in german
     points = POINT.findall(CITED.sub("", german))
     assert not points, points
+
+
+def test_the_german_station_and_worker_forms_show_and_read_the_comma(
+    pages: tuple[TestClient, list[str]],  # noqa: F811
+) -> None:
+    client, urls = pages
+    station_edit = next(u for u in urls if re.fullmatch(r"/stations/\d+/edit", u))
+    worker_edit = next(u for u in urls if re.fullmatch(r"/workers/\d+/edit", u))
+    assert 'value="0.4"' in client.get(station_edit).text
+    assert 'value="81.5"' in client.get(worker_edit).text
+    choose(client, "de")
+    assert 'name="tasks-0-load_kg" value="0,4"' in client.get(station_edit).text
+    page = client.get(worker_edit).text
+    assert 'value="81,5"' in page and 'value="81.5"' not in page
+    # The form posted back as shown: the same worker.
+    api = "/api" + worker_edit.removesuffix("/edit")
+    before = client.get(api).json()
+    form = {
+        k: v
+        for k, v in re.findall(r'<input[^>]*name="([a-z_]+)"[^>]*value="([^"]*)"', page)
+        if k not in ("language", "next")
+    }
+    form["sex"] = before["sex"]
+    saved = client.post(worker_edit, data=form)
+    assert saved.status_code == 303, saved.text
+    after = client.get(api).json()
+    assert after["mass_kg"] == 81.5 and after["stature_mm"] == before["stature_mm"]

@@ -12,8 +12,10 @@ only what is shown is written in the reader's locale.
 
 from __future__ import annotations
 
+import math
 import re
 from decimal import Decimal
+from typing import Any
 
 from babel.numbers import format_decimal
 
@@ -62,3 +64,13 @@ def decimals_in(text: str) -> str:
     if current() == DEFAULT:
         return text
     return _DECIMAL_IN_TEXT.sub(lambda m: written(m[0]), text)
+
+
+def form_values(values: dict[str, Any]) -> dict[str, Any]:
+    """A form's stored values with each decimal number written in the current locale, every
+    digit kept (``81.5`` → "81,5" in German): the forms read the comma back as the same
+    number. Other values as they are."""
+    return {
+        k: written(str(v)) if isinstance(v, float) and math.isfinite(v) else v
+        for k, v in values.items()
+    }

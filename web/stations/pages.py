@@ -11,6 +11,7 @@ from sqlmodel import Session
 from ergonomics.inputs import LoadPattern, RebaCoupling
 from web.deps import LOGGED_IN, CurrentUser, SessionDep
 from web.forms import FormInvalid, form_fields, parse, version_field
+from web.i18n.numbers import form_values
 from web.pages import render, submit
 from web.stations import service, text
 from web.stations.expert_inputs import TASK_FLAGS
@@ -30,8 +31,8 @@ def _values(station: Station | None) -> dict[str, Any]:
     if station is None:
         return {"tasks": [], "target_points": "", "reference_postures": "", "room_transform": ""}
     return {
-        **station.model_dump(exclude={"tasks"}),
-        "tasks": [t.model_dump() for t in station.tasks],
+        **form_values(station.model_dump(exclude={"tasks"})),
+        "tasks": [form_values(t.model_dump()) for t in station.tasks],
         "target_points": text.format_points(station.target_points),
         "reference_postures": text.format_postures(station.reference_postures),
         "room_transform": text.format_transform(station.room_transform),

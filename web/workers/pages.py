@@ -17,6 +17,7 @@ from web.deps import LOGGED_IN, AdminUser, CurrentUser, SessionDep, SettingsDep
 from web.forms import FormInvalid, form_fields, parse
 from web.i18n.catalog import gettext as _
 from web.i18n.catalog import speaking
+from web.i18n.numbers import form_values
 from web.pages import redirect, render, submit, user_language
 from web.workers import anthropometry, erasure, segments, service
 from web.workers.anthropometry import MEASURED, AnthropometryIn, check_against
@@ -45,7 +46,7 @@ def _values(worker: Worker) -> dict[str, Any]:
     for key, value in (worker.anthropometry or {}).items():
         if value is not None:
             values[f"body_{key}"] = value
-    return values
+    return form_values(values)
 
 
 #: The worker form's numbers: field, range, words (decimal comma read).
