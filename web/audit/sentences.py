@@ -15,6 +15,7 @@ from typing import Any
 from web.audit.models import AuditEntry
 from web.i18n.catalog import DEFAULT, N_, current
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 from web.method_names import ANGLE_WORDS, skeleton_words, value_words
 
 #: One sentence per action (whole sentences, so each language orders its words).
@@ -96,7 +97,7 @@ def words(value: Any) -> str:
     if value is False:
         return _("no")
     if isinstance(value, float):
-        return f"{value:g}"
+        return written(f"{value:g}")
     if isinstance(value, dict):
         items = "; ".join(f"{field_name(str(k))} {words(v)}" for k, v in value.items())
         return items or _("empty")
@@ -125,7 +126,8 @@ def field_name(key: str) -> str:
         return _(TASK_FLAGS[key])
     if key in ANGLE_WORDS:
         return _(ANGLE_WORDS[key])
-    return key.removeprefix("fields.").replace("_id", "").replace("_", " ").replace(".", " ")
+    # A reference by id ("station_id") names the record's kind, in words where known.
+    return _(key.removeprefix("fields.").replace("_id", "").replace("_", " ").replace(".", " "))
 
 
 _ERASED_AS = re.compile(r"^the personal data of worker (?P<pseudonym>\S+) \(a new pseudonym\): ")
@@ -136,9 +138,75 @@ _PSEUDONYMISED = re.compile(
 _DELETED = re.compile(
     r"deleted (?P<sessions>\d+) sessions?, (?P<recordings>\d+) recordings?, (?P<analyses>\d+) "
     r"analys[ie]s and (?P<drafts>\d+) draft sheets?, and the body facts"
-    r"(?:; (?P<finals>\d+) signed-off sheets? kept as documents of record under the pseudonym "
+    r"(?:; (?P<finals>\d+) signed-off sheets? kept as (?:a document|documents) of record under the "
+    r"pseudonym "
     r"\(their (?P<kept>\d+) sessions? without recordings\)|; the worker record deleted)$"
 )
+
+
+#: The stored summaries (English, the record's name when it was written) and their words:
+#: each pattern's groups are the user's data or numbers, shown as they are, except
+#: ``what`` (a summary itself), ``role``, ``status`` and ``kind`` (words).
+_SUMMARIES: tuple[tuple[re.Pattern[str], str], ...] = (
+    (re.compile(r"^sheet for session (?P<id>\d+)$"), N_("sheet for session %(id)s")),
+    (
+        re.compile(r"^sheet (?P<id>\d+) \(revision (?P<rev>\d+)\) of session (?P<sid>\d+)$"),
+        N_("sheet %(id)s (revision %(rev)s) of session %(sid)s"),
+    ),
+    (re.compile(r"^revision of (?P<what>.+)$"), N_("revision of %(what)s")),
+    (
+        re.compile(r"^(?P<file>.+) of worker (?P<code>\S+) at (?P<station>.+)$"),
+        N_("%(file)s of worker %(code)s at %(station)s"),
+    ),
+    (
+        re.compile(r"^registration of (?P<n>\d+) sensors?$"),
+        N_("registration of %(n)s sensors"),
+    ),
+    (
+        re.compile(r"^analysis of session (?P<id>\d+): (?P<status>\w+)$"),
+        N_("analysis of session %(id)s: %(status)s"),
+    ),
+    (re.compile(r"^lifts marked in session (?P<id>\d+)$"), N_("lifts marked in session %(id)s")),
+    (re.compile(r"^task marks of session (?P<id>\d+)$"), N_("task marks of session %(id)s")),
+    (
+        re.compile(r"^segment lengths of worker (?P<code>\S+) measured from session (?P<id>\d+)$"),
+        N_("segment lengths of worker %(code)s measured from session %(id)s"),
+    ),
+    (re.compile(r"^worker (?P<code>\S+)$"), N_("worker %(code)s")),
+    (re.compile(r"^user (?P<name>\S+) \((?P<role>\w+)\)$"), N_("user %(name)s (%(role)s)")),
+    (
+        re.compile(r"^(?P<kind>user|address) (?P<key>'.*') locked after (?P<n>\d+) failed logins$"),
+        N_("%(kind)s %(key)s locked after %(n)s failed logins"),
+    ),
+    (
+        re.compile(
+            r"^(?P<kind>user|address) (?P<key>'.*') unlocked after (?P<n>\d+) failed logins$"
+        ),
+        N_("%(kind)s %(key)s unlocked after %(n)s failed logins"),
+    ),
+    (
+        re.compile(r"^population (?P<name>.+) \((?P<source>.+)\)$"),
+        N_("population %(name)s (%(source)s)"),
+    ),
+    (re.compile(r"^station (?P<label>.+)$"), N_("station %(label)s")),
+)
+_SUMMARY_WORDS = {"what", "role", "status", "kind"}
+#: Words of the summaries above (a throttled login is a user name or an address).
+SUMMARY_WORDS: tuple[str, ...] = (N_("address"), N_("(login throttle)"))
+
+
+def summary_words(summary: str) -> str:
+    """A stored summary in the reader's language where its form is known (names, codes and
+    numbers as stored), else as it is."""
+    for pattern, message in _SUMMARIES:
+        m = pattern.match(summary)
+        if m:
+            args = {
+                k: (summary_words(v) if k == "what" else _(v)) if k in _SUMMARY_WORDS else v
+                for k, v in m.groupdict().items()
+            }
+            return _(message) % args
+    return summary
 
 
 def erasure_sentence(e: AuditEntry) -> str | None:
@@ -185,10 +253,11 @@ def sentence(e: AuditEntry) -> str:
             return erased
     named = f"{_(ENTITIES.get(e.entity, e.entity))} {e.entity_id or ''}".strip()
     what = (e.summary or named) if current() == DEFAULT else named
+    user = _(e.username) if e.username == "(login throttle)" else e.username
     template = SENTENCES.get(e.action)
     if template is None:
-        return _(OTHER) % {"user": e.username, "action": e.action, "what": what}
-    return _(template) % {"user": e.username, "what": what}
+        return _(OTHER) % {"user": user, "action": e.action, "what": what}
+    return _(template) % {"user": user, "what": what}
 
 
 def change_lines(e: AuditEntry) -> list[str]:

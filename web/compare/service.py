@@ -23,6 +23,7 @@ from web.errors import Conflict, Invalid
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
 from web.i18n.notes import field_note
+from web.i18n.numbers import written
 from web.method_names import value_words
 from web.plots import FONT
 from web.sessions.models import RecordingSession
@@ -88,11 +89,12 @@ def _side(session: Session, session_id: int, which: str) -> Side:
     row = crud.get_or_404(session, RecordingSession, session_id, "session")
     a = get_analysis(session, session_id)
     if a is None or a.status != "done":
-        why = f": {a.error}" if a is not None and a.error else ""
-        raise Conflict(
-            f"session {session_id} ({which}) has no finished analysis{why}; analyse it first",
-            errors=[{"loc": which, "msg": "not analysed"}],
-        )
+        message = (
+            _("session %(id)s (%(which)s) has no finished analysis: %(why)s; analyse it first")
+            if a is not None and a.error
+            else _("session %(id)s (%(which)s) has no finished analysis; analyse it first")
+        ) % {"id": session_id, "which": which.upper(), "why": a.error if a is not None else ""}
+        raise Conflict(message, errors=[{"loc": which, "msg": _("not analysed")}])
     station = crud.get_or_404(session, Station, row.station_id)
     worker = crud.get_or_404(session, Worker, row.worker_id)
     return Side(row, station, worker, a.result)
@@ -168,7 +170,9 @@ def _reach(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
 def compare(session: Session, a_id: int, b_id: int) -> dict[str, Any]:
     """Everything the comparison page, its PDF and the API show."""
     if a_id == b_id:
-        raise Invalid("choose two different sessions", errors=[{"loc": "b", "msg": "same as a"}])
+        raise Invalid(
+            _("choose two different sessions"), errors=[{"loc": "b", "msg": _("same as A")}]
+        )
     a, b = _side(session, a_id, "a"), _side(session, b_id, "b")
     fa, fb = analysis_fields(a.result), analysis_fields(b.result)
     methods: list[dict[str, Any]] = []
@@ -367,7 +371,7 @@ def value_bars(values: Sequence[dict[str, Any]]) -> str:
             f'<text x="0" y="{y + 14}">{escape(_(v["label"]))}</text>'
             f'<line x1="{left + span}" y1="{y - 2}" x2="{left + span}" y2="{y + 2 * bar + 3}" '
             f'stroke="#999"/><text class="scale-end" x="{left + span + 3}" y="{y + 14}" '
-            f'fill="#777" font-size="9">/ {scale:g}</text>'
+            f'fill="#777" font-size="9">/ {written(f"{scale:g}")}</text>'
         )
         for j, (val, fill, shown) in enumerate(((va, "#adb5bd", v["a"]), (vb, colour, v["b"]))):
             w = span * min(abs(val) / scale, 1.0)
@@ -376,7 +380,7 @@ def value_bars(values: Sequence[dict[str, Any]]) -> str:
                 f'<rect x="{left}" y="{yy}" width="{w:.1f}" height="{bar}" fill="{fill}" '
                 f'data-scale="{scale:g}"/>'
                 f'<text x="{left + w + 4:.1f}" y="{yy + 9}">'
-                f"{escape('–' if shown is None else str(shown))}</text>"
+                f"{escape('–' if shown is None else written(str(shown)))}</text>"
             )
     parts.append("</svg>")
     return "".join(parts)
