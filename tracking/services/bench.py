@@ -470,12 +470,18 @@ def run(
                 recovery = None
                 before = None
                 while time.monotonic() - restarted < 30:
+                    # By its address: until the restarted service has described itself
+                    # again, the fusion service may not know its sensor id.
                     node = next(
-                        n
-                        for n in client.get(furl + "fusion/status").json()["sensors"]
-                        if n["sensor_id"] == victim
+                        (
+                            n
+                            for n in client.get(furl + "fusion/status").json()["sensors"]
+                            if n["sensor_id"] == victim
+                            or n["url"].rstrip("/") == urls[victim].rstrip("/")
+                        ),
+                        None,
                     )
-                    if node["online"]:
+                    if node is not None and node["online"]:
                         if before is None:
                             before = node["frames"]
                         elif node["frames"] > before:
