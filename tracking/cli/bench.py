@@ -198,7 +198,13 @@ def export(
 @cli_errors
 def services(
     json_path: JsonOption = None,
-    sensors: Annotated[int, typer.Option(help="Simulated sensor services to start.")] = 6,
+    sensors: Annotated[
+        list[int] | None,
+        typer.Option(
+            help="Simulated sensor services to start (default 6); repeat for a series, "
+            "e.g. --sensors 6 --sensors 10."
+        ),
+    ] = None,
     seconds: Annotated[
         float, typer.Option(help="Seconds measured (half before the fault).")
     ] = 20.0,
@@ -206,28 +212,48 @@ def services(
         str,
         typer.Option(help="Where the fusion service fuses: 'loop' (default) or 'thread'."),
     ] = "loop",
+    runs: Annotated[
+        int,
+        typer.Option(
+            help="Runs per sensor count, interleaved across the counts; a target holds when "
+            "every run meets it."
+        ),
+    ] = 1,
 ) -> None:
     """Sensor and fusion services as processes: latency, lost frames, CPU, recovery."""
     from rich.table import Table
 
-    from tracking.services.bench import run, to_dict
+    from tracking.services.bench import series
 
-    result = run(sensors=sensors, seconds=seconds, fusion_step=fusion_step)
+    counts = sensors or [6]
+    doc = series(counts, runs, seconds=seconds, fusion_step=fusion_step)
     table = Table(
-        title=f"services: {sensors} simulated sensors + fusion ({fusion_step}), {seconds:g} s"
+        title=f"services: {', '.join(map(str, counts))} simulated sensors + fusion "
+        f"({fusion_step}), {seconds:g} s, {runs} run{'s' if runs > 1 else ''} each"
     )
     table.add_column("figure")
-    table.add_column("value", justify="right")
-    for key, value in to_dict(result).items():
-        shown = (
-            "did not recover"
-            if value is None
-            else (f"{value:.4g}" if isinstance(value, float) else str(value))
-        )
-        table.add_row(key, shown)
+    columns = [
+        (f"{n} sensors" + (f", run {i + 1}" if runs > 1 else ""), run_doc)
+        for n in counts
+        for i, run_doc in enumerate(doc["by_sensors"][str(n)]["runs"])
+    ]
+    for title, _ in columns:
+        table.add_column(title, justify="right")
+    for key in doc["by_sensors"][str(counts[0])]["runs"][0]:
+        cells = []
+        for _, run_doc in columns:
+            value = run_doc.get(key)
+            cells.append(
+                "did not recover"
+                if value is None and key == "fault_recovery_s"
+                else "-"
+                if value is None
+                else (f"{value:.4g}" if isinstance(value, float) else str(value))
+            )
+        table.add_row(key, *cells)
     console.print(table)
     if json_path is not None:
-        json_path.write_text(json.dumps(to_dict(result), indent=2), encoding="utf-8")
+        json_path.write_text(json.dumps(doc, indent=2), encoding="utf-8")
         console.print(f"wrote {json_path}")
 
 
@@ -306,7 +332,7 @@ def _run_all(out: Path, names: tuple[str, ...]) -> dict[str, Any]:
         "registration": lambda p: registration(json_path=p),
         "registration-real": lambda p: registration_real(json_path=p),
         "fusion": lambda p: fusion(json_path=p),
-        "services": lambda p: services(json_path=p),
+        "services": lambda p: services(json_path=p, sensors=[6, 10], runs=3),
         "export": lambda p: export(json_path=p),
         "ergonomics": lambda p: ergonomics(json_path=p),
         "sheets": lambda p: sheets(json_path=p),

@@ -79,7 +79,9 @@ class Figure:
     document for an accuracy benchmark), ``target`` as ``(op, bound)`` with ``op`` one of
     ``<``, ``<=``, ``>``, ``>=``, ``==`` (``None``: reported, no target). ``spread`` reads the
     figure's per-seed spread (default: the value's path with ``_spread``, where given).
-    ``judge="max"`` holds the target against the worst seed instead of the median."""
+    ``judge="max"`` holds the target against the largest per-seed (or per-run) value instead
+    of the median, ``judge="worst"`` against the worst one for the target's direction (the
+    largest for ``<``/``<=``, the smallest for ``>``/``>=``)."""
 
     label: str
     value: Getter
@@ -89,7 +91,8 @@ class Figure:
     spread: Getter | None = None
     digits: int = 1
     #: Which per-seed figure the target judges: the median over the seeds, or (for counts
-    #: of events that must never happen, such as swaps) the worst seed.
+    #: of events that must never happen, such as swaps, and for targets every run must
+    #: meet) the worst seed or run.
     judge: str = "median"
 
 
@@ -306,6 +309,93 @@ def _simulator_within(doc: Mapping[str, Any]) -> Any:
 
 
 #: What each benchmark's table shows (module docstring).
+def _services() -> list[Figure]:
+    """A series of runs (``--sensors 6 --sensors 10 --runs 3``): each figure's median over the
+    runs with its min-max, the target held by the worst run; a single run's JSON (no
+    ``by_sensors``) fills the 6-sensor rows from its top level."""
+
+    def per_count(n: int, key: str) -> Getter:
+        def get(doc: Mapping[str, Any]) -> Any:
+            runs = at("by_sensors", str(n), key)(doc)
+            if runs is not None:
+                return runs
+            return doc.get(key) if n == 6 and "by_sensors" not in doc else None
+
+        return get
+
+    rows = []
+    for n, bound in ((6, 50.0), (10, 60.0)):
+        rows += [
+            Figure(
+                f"fused latency p99, {n} sensors (every run)",
+                per_count(n, "latency_ms_p99"),
+                per_count(n, "sensor_latency_ms_p99"),
+                ("<", bound),
+                "ms",
+                judge="worst",
+            ),
+            Figure(
+                f"frames lost, {n} sensors (every run)",
+                per_count(n, "frames_lost_share"),
+                None,
+                ("<=", 0.001),
+                digits=4,
+                judge="worst",
+            ),
+        ]
+    rows += [
+        Figure(
+            "recovery after a sensor fault, 6 sensors (every run)",
+            per_count(6, "fault_recovery_s"),
+            None,
+            ("<", 1.0),
+            "s",
+            digits=2,
+            judge="worst",
+        ),
+        Figure(
+            "runs in which the fusion service did not recover from the fault",
+            lambda d: (
+                sum(at("by_sensors", str(n), "not_recovered")(d) or 0 for n in (6, 10))
+                if "by_sensors" in d
+                else int(d.get("fault_recovery_s", 0) is None)
+            ),
+            None,
+            ("==", 0),
+            digits=0,
+        ),
+        Figure(
+            "fusion service CPU (share of a core), 6 sensors (every run)",
+            per_count(6, "cpu_share_fusion"),
+            None,
+            ("<", 0.5),
+            digits=2,
+            judge="worst",
+        ),
+        Figure(
+            "fused rate, 6 sensors (every run)",
+            per_count(6, "fused_hz"),
+            None,
+            (">=", 29.5),
+            "Hz",
+            judge="worst",
+        ),
+        Figure(
+            "machine: CPU time stolen by other virtual machines, 6 sensors",
+            per_count(6, "machine_steal_share"),
+            None,
+            digits=3,
+        ),
+        Figure(
+            "machine: CPU time stolen by other virtual machines, 10 sensors",
+            per_count(10, "machine_steal_share"),
+            None,
+            digits=3,
+        ),
+    ]
+    return rows  # fmt: skip
+
+
 SPECS: Final[dict[str, list[Figure]]] = {
     "recording": [
         Figure("read a ten-minute six-sensor recording", at("read_s"), at("npz_read_s"),
@@ -334,15 +424,7 @@ SPECS: Final[dict[str, list[Figure]]] = {
                at("coverage_of_interval"), None, (">=", 0.9), digits=2),
     ],
     "fusion": _fusion(),
-    "services": [
-        Figure("fused latency p99, 6 sensors", at("latency_ms_p99"), None, ("<", 50.0), "ms"),
-        Figure("frames lost", at("frames_lost_share"), None, ("<=", 0.001), digits=4),
-        Figure("recovery after a sensor fault", at("fault_recovery_s"), None, ("<", 1.0), "s",
-               digits=2),
-        Figure("fusion service CPU (share of a core)", at("cpu_share_fusion"), None,
-               ("<", 0.5), digits=2),
-        Figure("fused rate", at("fused_hz"), None, (">=", 29.5), "Hz"),
-    ],
+    "services": _services(),
     "export": [
         Figure("format one 20-joint DTrack frame", at("format_dtrack_us"),
                at("naive_baseline_us"), ("<", 100.0), "µs"),
@@ -404,12 +486,13 @@ def _with_spread(doc: Mapping[str, Any], f: Figure) -> str:
 def _met(values: Sequence[Any], f: Figure) -> str:
     if f.target is None:
         return ""
-    if f.judge == "max":
-        values = [v["max"] if _is_spread(v) else v for v in values]
+    op, bound = f.target
+    if f.judge in ("max", "worst"):
+        end = "min" if f.judge == "worst" and op in (">", ">=") else "max"
+        values = [v[end] if _is_spread(v) else v for v in values]
     xs = [_number(v) for v in values]
     if not xs or any(x is None for x in xs):
         return "not measured"
-    op, bound = f.target
     ok = all(_OPS[op](x, bound) for x in xs if x is not None)
     return "**met**" if ok else "**not met**"
 

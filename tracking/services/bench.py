@@ -25,6 +25,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,7 @@ import numpy as np
 
 from tracking.conventions import KINECT2_PERIOD_NS
 from tracking.errors import ErgotrackError, ValidationError
+from tracking.evaluation import spread
 from tracking.fusion.engine import FusionConfig
 from tracking.recording import Recording, write_recording
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics, save_extrinsics
@@ -623,3 +625,46 @@ def _hops(
 
 def to_dict(result: ServicesResult) -> dict[str, Any]:
     return asdict(result)
+
+
+def series(
+    sensor_counts: Sequence[int], runs: int, seconds: float = 20.0, fusion_step: str = "loop"
+) -> dict[str, Any]:
+    """:func:`run` ``runs`` times for each of ``sensor_counts``, interleaved (the first run of
+    every count, then the second, ...), so that a change in the machine over the series falls
+    on every count alike.
+
+    The document: the first count's first run at the top level (the single run's keys),
+    ``runs_per_count`` and ``by_sensors`` from :func:`summarise`.
+    """
+    counts = list(dict.fromkeys(int(n) for n in sensor_counts))
+    if not counts:
+        raise ValidationError("--sensors: give at least one sensor count")
+    if not 1 <= runs <= 10:
+        raise ValidationError(f"--runs must be 1 to 10, got {runs}")
+    docs: dict[int, list[dict[str, Any]]] = {n: [] for n in counts}
+    for _ in range(runs):
+        for n in counts:
+            docs[n].append(to_dict(run(sensors=n, seconds=seconds, fusion_step=fusion_step)))
+    return {**docs[counts[0]][0], "runs_per_count": runs, "by_sensors": summarise(docs)}
+
+
+def summarise(docs: dict[int, list[dict[str, Any]]]) -> dict[str, dict[str, Any]]:
+    """Per sensor count (a string key, as JSON has them): every numeric figure as a
+    :func:`~tracking.evaluation.spread` over the runs (``per_seed`` holds the runs in order),
+    ``not_recovered`` (runs whose fault the fusion service did not recover from: their
+    ``fault_recovery_s`` is ``None`` and left out of its spread) and ``runs``, the runs'
+    own documents."""
+    out: dict[str, dict[str, Any]] = {}
+    for n, runs in docs.items():
+        keys = [k for k, v in runs[0].items() if isinstance(v, int | float | None)]
+        figures: dict[str, Any] = {}
+        for k in keys:
+            values = [r.get(k) for r in runs]
+            if all(v is None or isinstance(v, int | float) for v in values) and any(
+                v is not None for v in values
+            ):
+                figures[k] = spread([float("nan") if v is None else float(v) for v in values])
+        figures["not_recovered"] = sum(r.get("fault_recovery_s") is None for r in runs)
+        out[str(n)] = {**figures, "runs": runs}
+    return out

@@ -182,3 +182,48 @@ def test_a_part_with_its_own_error_models_fills_each_models_column(tmp_path: Pat
     assert row.endswith(
         "| 0.950 [0.900-1.000] | 1.000 [1.000-1.000] | 0.800 | >= 0.97 | **not met** |"
     )
+
+
+def test_a_services_series_is_judged_on_its_worst_run(tmp_path: Path) -> None:
+    from tracking.services.bench import summarise
+
+    def one(p99: float, recovery: float | None, hz: float = 29.9) -> dict[str, object]:
+        return {"sensors": 6, "latency_ms_p99": p99, "sensor_latency_ms_p99": 9.0,
+                "frames_lost_share": 0.0, "fault_recovery_s": recovery,
+                "cpu_share_fusion": 0.3, "fused_hz": hz, "machine_steal_share": 0.02,
+                "fusion_step": "loop"}  # fmt: skip
+
+    by = summarise({
+        6: [one(44.0, 0.1), one(48.0, 0.2), one(52.0, 0.1)],
+        10: [one(50.0, 0.1), one(55.0, None), one(58.0, 0.1, hz=29.0)],
+    })  # fmt: skip
+    assert by["6"]["latency_ms_p99"]["per_seed"] == [44.0, 48.0, 52.0]
+    assert by["10"]["not_recovered"] == 1 and by["6"]["not_recovered"] == 0
+    assert "fusion_step" not in by["6"] and len(by["10"]["runs"]) == 3
+    doc = {**by["6"]["runs"][0], "runs_per_count": 3, "by_sensors": by}
+    (tmp_path / "services.json").write_text(json.dumps(doc), encoding="utf-8")
+    lines = render(tmp_path).splitlines()
+
+    def row(label: str) -> str:
+        return next(x for x in lines if x.startswith(f"| {label}"))
+
+    # The median run of six sensors meets < 50 ms, the worst (52) does not.
+    assert row("fused latency p99, 6 sensors").endswith(
+        "| 48.0 ms [44.0-52.0] | 9.0 ms | < 50 ms | **not met** |"
+    )
+    assert row("fused latency p99, 10 sensors").endswith("| < 60 ms | **met** |")
+    assert row("runs in which the fusion service did not recover").endswith("| **not met** |")
+    # >= is judged on the smallest run.
+    assert row("fused rate, 6 sensors").endswith("| >= 29.5 Hz | **met** |")
+
+
+def test_a_single_services_run_fills_the_six_sensor_rows(tmp_path: Path) -> None:
+    doc = {"sensors": 6, "latency_ms_p99": 47.0, "sensor_latency_ms_p99": 9.0,
+           "frames_lost_share": 0.0, "fault_recovery_s": 0.2, "cpu_share_fusion": 0.3,
+           "fused_hz": 29.9}  # fmt: skip
+    (tmp_path / "services.json").write_text(json.dumps(doc), encoding="utf-8")
+    lines = render(tmp_path).splitlines()
+    six = next(x for x in lines if x.startswith("| fused latency p99, 6 sensors"))
+    assert six.endswith("| 47.0 ms | 9.0 ms | < 50 ms | **met** |"), six
+    ten = next(x for x in lines if x.startswith("| fused latency p99, 10 sensors"))
+    assert ten.endswith("| not measured |"), ten
