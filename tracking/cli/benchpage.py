@@ -134,6 +134,14 @@ def _registration() -> list[Figure]:
                 None, None, "mm",
                 angle_spread(angle, "ours_truth_clocks", "pos_err_mm_median"),
             ),
+            # The ceiling: the best rigid fit of the observations themselves (true clocks,
+            # true left/right); a camera's depth-scale error moves it with no rigid fix.
+            Figure(
+                f"oracle, best rigid fit of all joints, {a}: position error, median",
+                angle_row(angle, "oracle_all_joints", "pos_err_mm_median"),
+                None, None, "mm",
+                angle_spread(angle, "oracle_all_joints", "pos_err_mm_median"),
+            ),
         ]  # fmt: skip
     rows.append(
         Figure(
