@@ -145,6 +145,13 @@ def _registration() -> list[Figure]:
         ]  # fmt: skip
     rows.append(
         Figure(
+            "share of registrations whose true rotation and camera-origin errors lie inside "
+            "the reported 95 % interval",
+            at("coverage_of_interval"), None, (">=", 0.9), digits=2,
+        )
+    )  # fmt: skip
+    rows.append(
+        Figure(
             "one pairwise registration (median)",
             at("seconds_per_pair_median"),
             None,
