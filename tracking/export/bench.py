@@ -1,8 +1,9 @@
 """``ergotrack bench export``: time formatting one 20-joint DTrack frame, and measure the BVH
 round trip on the documented pipeline's recording (:mod:`tracking.export.bench_bvh`).
 
-Measured in the same run: :func:`~tracking.export.dtrack.format_dtrack` (vectorised angles, one
-``%`` template per joint) and a baseline that formats joint by joint the naive way (scipy
+Measured in the same run: :func:`~tracking.export.dtrack.format_dtrack` (vectorised angles and
+digits: the numbers of a frame written by a few numpy operations into one byte buffer) and a
+baseline that formats joint by joint the naive way (scipy
 Euler angles per joint, an f-string per value, string concatenation). Both get the same
 pose; the baseline's output is checked to be the same bytes. Also timed: the same frame with
 the ``6dj`` line, whose joints are computed once for both lines.

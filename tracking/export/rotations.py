@@ -14,8 +14,9 @@ from scipy.spatial.transform import Rotation
 FloatArray = npt.NDArray[np.float64]
 
 
-def euler_xyz_deg(rot: FloatArray) -> FloatArray:
-    """DTrack Euler angles ``(eta, theta, phi)`` in degrees of ``(..., 3, 3)`` matrices.
+def euler_xyz_deg(rot: FloatArray, out: FloatArray | None = None) -> FloatArray:
+    """DTrack Euler angles ``(eta, theta, phi)`` in degrees of ``(..., 3, 3)`` matrices, written
+    into ``out`` (``(..., 3)``) when given.
 
     Convention (protocols.md 1.4): ``R = Rx(eta) @ Ry(theta) @ Rz(phi)``, so
     ``theta = asin(R[0, 2])``, ``eta = atan2(-R[1, 2], R[2, 2])``,
@@ -23,13 +24,15 @@ def euler_xyz_deg(rot: FloatArray) -> FloatArray:
     ``eta = atan2(R[2, 1], R[1, 1])``.
     """
     r = np.asarray(rot, dtype=np.float64)
-    out = np.empty((*r.shape[:-2], 3))
-    s = np.clip(r[..., 0, 2], -1.0, 1.0)
+    if out is None:
+        out = np.empty((*r.shape[:-2], 3))
+    # np.minimum/np.maximum: what np.clip gives (NaN included), at a fraction of its overhead.
+    s = np.minimum(np.maximum(r[..., 0, 2], -1.0), 1.0)
     np.arcsin(s, out=out[..., 1])
     np.arctan2(-r[..., 1, 2], r[..., 2, 2], out=out[..., 0])
     np.arctan2(-r[..., 0, 1], r[..., 0, 0], out=out[..., 2])
     lock = np.abs(s) > 1.0 - 1e-12
-    if lock.any():
+    if np.count_nonzero(lock):
         out[lock, 0] = np.arctan2(r[lock][..., 2, 1], r[lock][..., 1, 1])
         out[lock, 2] = 0.0
     out *= 180.0 / np.pi
