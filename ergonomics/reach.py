@@ -25,6 +25,7 @@ from ergonomics.anthropometry import DEFAULT_POPULATION, POPULATIONS, SOURCE, Bo
 from ergonomics.inputs import ReachTarget
 from ergonomics.provenance import Sourced, derived, entered
 from tracking.body import Joint
+from tracking.lastaxis import norm
 
 _HANDS = {
     "left": (Joint.ShoulderLeft, Joint.HandLeft),
@@ -104,7 +105,7 @@ def reach_targets(
         p = np.asarray(target.position_m)
         best = (np.inf, "left", 0)
         for hand, (_, j) in _HANDS.items():
-            d = np.linalg.norm(positions[:, j] - p, axis=-1)
+            d = norm(positions[:, j] - p)
             if np.isfinite(d).any() and np.nanmin(d) < best[0]:
                 best = (float(np.nanmin(d)), hand, int(np.nanargmin(d)))
         closest, hand, k = best

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from tracking.lastaxis import norm
+
 FloatArray = npt.NDArray[np.float64]
 
 
@@ -15,7 +17,7 @@ def dot(a: FloatArray, b: FloatArray) -> FloatArray:
 
 def unit(v: FloatArray) -> FloatArray:
     """``v`` scaled to length 1 along the last axis; zero-length vectors become ``NaN``."""
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    n = norm(v)[..., None]
     with np.errstate(invalid="ignore", divide="ignore"):
         out = v / np.where(n > 1e-12, n, np.nan)
     return np.asarray(out)

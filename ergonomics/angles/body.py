@@ -27,6 +27,7 @@ from ergonomics.angles.wrist import wrist_bend
 from tracking.body import N_JOINTS, Joint, JointSeries, TrackingState
 from tracking.conventions import NS_PER_S
 from tracking.errors import ValidationError
+from tracking.lastaxis import all_finite
 
 #: Joints without which no posture can be scored at all.
 CORE_JOINTS: tuple[Joint, ...] = (
@@ -141,7 +142,9 @@ def masked_positions(series: JointSeries) -> FloatArray:
     states = np.asarray(series.states)
     if pos.shape[0] == 0:
         raise ValidationError("series: no frames to analyse (T = 0)")
-    bad = ~np.isfinite(pos).all(axis=-1) & (states != TrackingState.NotTracked)
+    finite = all_finite(pos)
+    tracked = states != TrackingState.NotTracked
+    bad = ~finite & tracked
     if bad.any():
         frames, joints = np.nonzero(bad)
         names = sorted({Joint(int(j)).name for j in joints})
@@ -152,8 +155,10 @@ def masked_positions(series: JointSeries) -> FloatArray:
     ts = np.asarray(series.timestamp_ns)
     if ts.size > 1 and np.any(np.diff(ts) <= 0):
         raise ValidationError("timestamp_ns: timestamps must increase strictly")
-    pos[states == TrackingState.NotTracked] = np.nan
-    never = [j.name for j in CORE_JOINTS if not np.isfinite(pos[:, j]).all(axis=-1).any()]
+    pos[~tracked] = np.nan
+    # After the masking a joint is finite exactly where it was finite and not NotTracked.
+    seen = finite & tracked
+    never = [j.name for j in CORE_JOINTS if not seen[:, j].any()]
     if never:
         raise ValidationError(
             f"series: core joints never tracked ({', '.join(never)}); no posture can be computed"

@@ -16,6 +16,7 @@ import numpy as np
 
 from ergonomics.angles._vectors import FloatArray, angle_between_deg, dot, reject
 from tracking.body import Joint
+from tracking.lastaxis import norm
 
 _LEG_JOINTS = (
     (Joint.HipLeft, Joint.KneeLeft, Joint.AnkleLeft),
@@ -50,5 +51,5 @@ def pelvis_speed(
     disp = reject(pelvis[hi] - pelvis[lo], np.broadcast_to(up, (n, 3)))
     dt = t_s[hi] - t_s[lo]
     with np.errstate(invalid="ignore", divide="ignore"):
-        speed = np.linalg.norm(disp, axis=-1) / np.where(dt > 0, dt, np.nan)
+        speed = norm(disp) / np.where(dt > 0, dt, np.nan)
     return np.asarray(speed)

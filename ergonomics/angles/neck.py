@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation
 from ergonomics.angles._vectors import FloatArray, asin_deg, atan2_deg, dot, unit
 from ergonomics.angles.frames import BodyFrames
 from tracking.body import Joint
+from tracking.lastaxis import all_finite, norm
 
 
 def neck_angles(
@@ -40,8 +41,8 @@ def neck_twist(orientations: FloatArray) -> FloatArray:
     q_parent = orientations[:, Joint.SpineShoulder]
     q_neck = orientations[:, Joint.Neck]
     out = np.full(orientations.shape[0], np.nan)
-    ok = np.isfinite(q_parent).all(axis=1) & np.isfinite(q_neck).all(axis=1)
-    ok &= (np.linalg.norm(q_parent, axis=1) > 1e-9) & (np.linalg.norm(q_neck, axis=1) > 1e-9)
+    ok = all_finite(q_parent) & all_finite(q_neck)
+    ok &= (norm(q_parent) > 1e-9) & (norm(q_neck) > 1e-9)
     if ok.any():
         # Scalar-last (x, y, z, w) as the SDK and scipy use (tracking.conventions).
         rel = (Rotation.from_quat(q_parent[ok]).inv() * Rotation.from_quat(q_neck[ok])).as_quat()

@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from tracking.body import Joint
-from tracking.lastaxis import all_finite
+from tracking.lastaxis import all_finite, dot, norm
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -59,7 +59,7 @@ class UpEstimate:
 
 
 def _angle_deg(u: FloatArray, v: FloatArray) -> FloatArray:
-    c = np.sum(u * v, axis=-1) / (np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1))
+    c = dot(u, v) / (norm(u) * norm(v))
     return np.asarray(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
 
 
@@ -74,7 +74,7 @@ def estimate_up(positions: FloatArray) -> UpEstimate | str:
     summed = np.where(seen[..., None], both, 0.0).sum(axis=1)
     ankles = np.where(count[:, None] > 0, summed / np.maximum(count, 1)[:, None], np.nan)
     vec = p[:, Joint.Neck] - ankles
-    length = np.linalg.norm(vec, axis=1)
+    length = norm(vec)
     bend = []
     for hip, knee, ankle in (
         (Joint.HipLeft, Joint.KneeLeft, Joint.AnkleLeft),

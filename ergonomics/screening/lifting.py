@@ -24,7 +24,6 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 
 from ergonomics._arrays import FloatArray, runs
 from ergonomics.angles.body import BodyAngles
@@ -33,6 +32,7 @@ from ergonomics.methods import eaws, kim, niosh
 from ergonomics.provenance import Sourced, derived, entered, measured
 from tracking.body import Joint
 from tracking.errors import ValidationError
+from tracking.lastaxis import all_finite, norm
 
 
 @dataclass(frozen=True)
@@ -79,14 +79,14 @@ def hand_geometry(
     """``(H_cm, V_cm, A_deg, hands_mid)`` per frame; ``hands_mid`` is ``(T, 3)`` metres."""
     hands = positions[:, [Joint.HandLeft, Joint.HandRight]]
     # The midpoint of the tracked hands; one hand alone where the other is missing.
-    seen = np.asarray(np.isfinite(hands).all(axis=-1))
+    seen = all_finite(hands)
     count = seen.sum(axis=1).astype(np.float64)
     total = np.where(seen[..., None], hands, 0.0).sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         mid = total / np.where(count > 0, count, np.nan)[:, None]
     ankles = positions[:, [Joint.AnkleLeft, Joint.AnkleRight]].mean(axis=1)
     rel = _horizontal(mid - ankles, up)
-    h = np.linalg.norm(rel, axis=-1) * 100.0
+    h = norm(rel) * 100.0
     v = (mid @ up + floor_offset_m) * 100.0
     feet = (
         positions[:, [Joint.FootLeft, Joint.FootRight]]
@@ -96,16 +96,14 @@ def hand_geometry(
     hip = positions[:, Joint.HipRight] - positions[:, Joint.HipLeft]
     pelvis_fwd = np.cross(up, _horizontal(hip, up))
     fwd = np.where(np.isnan(fwd).any(axis=-1, keepdims=True), pelvis_fwd, fwd)
-    cos = np.einsum("ij,ij->i", rel, fwd) / (
-        np.linalg.norm(rel, axis=-1) * np.linalg.norm(fwd, axis=-1)
-    )
+    cos = np.einsum("ij,ij->i", rel, fwd) / (norm(rel) * norm(fwd))
     a = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
     return h, v, a, mid
 
 
 def _running_mean(x: FloatArray, half: int) -> FloatArray:
     """Centred NaN-aware running mean of ``(T, 3)`` ``x`` over ``2 half + 1`` frames."""
-    ok: npt.NDArray[np.bool_] = np.asarray(np.isfinite(x).all(axis=-1), dtype=bool)
+    ok = all_finite(x)
     c = np.concatenate([np.zeros((1, 3)), np.cumsum(np.where(ok[:, None], x, 0.0), axis=0)])
     k = np.concatenate([[0], np.cumsum(ok)])
     idx = np.arange(x.shape[0])
@@ -142,7 +140,7 @@ def detect_lifts(
     idx = np.arange(n)
     step = max(2, half)
     lo, hi = np.maximum(idx - step, 0), np.minimum(idx + step, n - 1)
-    speed = np.linalg.norm(mid[hi] - mid[lo], axis=-1) / np.maximum(t_s[hi] - t_s[lo], 1e-9)
+    speed = norm(mid[hi] - mid[lo]) / np.maximum(t_s[hi] - t_s[lo], 1e-9)
     starts, stops = runs(np.nan_to_num(speed, nan=np.inf) < still_m_s)
     rests = [
         (a, b) for a, b in zip(starts, stops, strict=True) if t_s[b - 1] - t_s[a] >= min_still_s
