@@ -173,12 +173,32 @@ def rolling_rate_per_min(
         return np.zeros(0)
     cum = np.concatenate([[0], np.cumsum(ev)])
     half = window_s / 2.0
-    lo = np.searchsorted(t_s, t_s - half, side="left")
-    hi = np.searchsorted(t_s, t_s + half, side="right")
+    lo, hi = _window_bounds(np.asarray(t_s), half)
     count = cum[hi] - cum[lo]
     covered = np.minimum(t_s + half, t_s[-1]) - np.maximum(t_s - half, t_s[0])
     covered = np.maximum(covered, 1.0)
     return np.asarray(count / covered * 60.0)
+
+
+#: The last :func:`_window_bounds` computed: a copy of its times, the half window, the bounds.
+_last_bounds: list[tuple[FloatArray, float, npt.NDArray[np.intp], npt.NDArray[np.intp]]] = []
+
+
+def _window_bounds(
+    t_s: FloatArray, half: float
+) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """First and past-last frame within ``half`` seconds of each frame (two binary searches
+    per frame). The methods ask for the same times and window once per repetition count
+    (about ten times per analysis), so the last answer is kept, and reused only when the
+    times compare equal to a copy of those it was computed for."""
+    if _last_bounds:
+        times, h, lo, hi = _last_bounds[0]
+        if h == half and times.shape == t_s.shape and np.array_equal(times, t_s):
+            return lo, hi
+    lo = np.searchsorted(t_s, t_s - half, side="left")
+    hi = np.searchsorted(t_s, t_s + half, side="right")
+    _last_bounds[:] = [(t_s.copy(), half, lo, hi)]
+    return lo, hi
 
 
 def constant_run_duration_s(values: npt.ArrayLike, t_s: FloatArray) -> FloatArray:
