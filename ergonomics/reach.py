@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ergonomics._arrays import FloatArray
+from ergonomics.angles._vectors import left_right
 from ergonomics.angles.body import BodyAngles
 from ergonomics.anthropometry import DEFAULT_POPULATION, POPULATIONS, SOURCE, BodySize, Population
 from ergonomics.inputs import ReachTarget
@@ -98,7 +99,7 @@ def reach_targets(
         if body_height_m is not None
         else derived(estimate_stature(positions, up, floor_offset_m), "from the Head joint height")
     )
-    ankles = positions[:, [Joint.AnkleLeft, Joint.AnkleRight]].mean(axis=1)
+    ankles = left_right(positions, Joint.AnkleLeft, Joint.AnkleRight).mean(axis=1)
     ground = ankles - ((ankles @ up) + floor_offset_m)[:, None] * up
     out = []
     for target in targets:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
@@ -21,6 +23,16 @@ def unit(v: FloatArray) -> FloatArray:
     with np.errstate(invalid="ignore", divide="ignore"):
         out = v / np.where(n > 1e-12, n, np.nan)
     return np.asarray(out)
+
+
+def left_right(a: npt.NDArray[Any], left: int, right: int) -> npt.NDArray[Any]:
+    """``a[:, [left, right]]`` (joints along axis 1) as a view, not a copy: the left and right
+    joints of a Kinect pair lie 4 indices apart, so a strided slice holds both. Gathering two
+    joints of ``(T, 25, 3)`` positions by a list costs as much as the arithmetic done on them;
+    for reading only (the view shares memory with ``a``)."""
+    if right <= left:
+        raise ValueError(f"left_right: right joint {right} must come after left joint {left}")
+    return a[:, left : right + 1 : right - left]
 
 
 def reject(v: FloatArray, axis: FloatArray) -> FloatArray:

@@ -21,7 +21,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ergonomics.angles._vectors import FloatArray, angle_between_deg, asin_deg, dot, unit
+from ergonomics.angles._vectors import (
+    FloatArray,
+    angle_between_deg,
+    asin_deg,
+    dot,
+    left_right,
+    unit,
+)
 from ergonomics.angles.frames import BodyFrames
 from tracking.body import Joint
 
@@ -41,9 +48,7 @@ def arm_angles(
     positions: FloatArray, frames: BodyFrames
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
     """``(flexion, abduction, elevation, shoulder_raise, elbow_flexion)``, degrees, ``(T, 2)``."""
-    sh = positions[:, [j[0] for j in ARM_JOINTS]]
-    el = positions[:, [j[1] for j in ARM_JOINTS]]
-    wr = positions[:, [j[2] for j in ARM_JOINTS]]
+    sh, el, wr = (left_right(positions, a, b) for a, b in zip(*ARM_JOINTS, strict=True))
     side = side_axes(frames)
     axis = frames.trunk_axis[:, None, :]
     fwd = frames.trunk_forward[:, None, :]
@@ -68,6 +73,5 @@ def arm_positions(positions: FloatArray, frames: BodyFrames) -> tuple[FloatArray
     """
     side = side_axes(frames)
     mid = positions[:, Joint.SpineShoulder][:, None, :]
-    wr = positions[:, [j[2] for j in ARM_JOINTS]]
-    sh = positions[:, [j[0] for j in ARM_JOINTS]]
+    sh, _, wr = (left_right(positions, a, b) for a, b in zip(*ARM_JOINTS, strict=True))
     return dot(wr - mid, side), dot(sh - mid, side)

@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ergonomics._arrays import BoolArray, FloatArray
+from ergonomics.angles._vectors import left_right
 from ergonomics.angles.arms import arm_angles, arm_positions
 from ergonomics.angles.frames import body_frames
 from ergonomics.angles.legs import leg_angles, pelvis_speed
@@ -211,9 +212,9 @@ def angles_from_positions(
     wrist_lat, half_width = arm_positions(pos, frames)
     knee, ankle_h, knee_above = leg_angles(pos, u, float(floor_offset_m))
     height = pos @ u
-    shoulders = height[:, [Joint.ShoulderLeft, Joint.ShoulderRight]]
-    wrists = height[:, [Joint.WristLeft, Joint.WristRight]]
-    elbows = height[:, [Joint.ElbowLeft, Joint.ElbowRight]]
+    shoulders = left_right(height, Joint.ShoulderLeft, Joint.ShoulderRight)
+    wrists = left_right(height, Joint.WristLeft, Joint.WristRight)
+    elbows = left_right(height, Joint.ElbowLeft, Joint.ElbowRight)
     states = np.asarray(series.states)
     low = {
         name: np.asarray((states[:, list(joints)] == TrackingState.Inferred).any(axis=1))
@@ -244,7 +245,7 @@ def angles_from_positions(
         wrist_lateral_m=wrist_lat,
         shoulder_half_width_m=half_width,
         wrist_above_shoulder_m=wrists - shoulders,
-        wrist_above_head_m=wrists - height[:, [Joint.Head]],
+        wrist_above_head_m=wrists - height[:, Joint.Head, None],
         elbow_above_shoulder_m=elbows - shoulders,
         knee_flexion_deg=knee,
         ankle_height_m=ankle_h,

@@ -26,6 +26,7 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from ergonomics.angles._vectors import left_right
 from tracking.body import Joint
 from tracking.lastaxis import all_finite, dot, norm
 
@@ -68,7 +69,7 @@ def estimate_up(positions: FloatArray) -> UpEstimate | str:
     a sentence saying why it cannot be estimated (module docstring)."""
     p = np.asarray(positions, dtype=np.float64)
     # The ankles' midpoint, or the one ankle seen (NaN where neither is: no empty-mean warning).
-    both = p[:, [Joint.AnkleLeft, Joint.AnkleRight]]
+    both = left_right(p, Joint.AnkleLeft, Joint.AnkleRight)
     seen = all_finite(both)
     count = seen.sum(axis=1)
     summed = np.where(seen[..., None], both, 0.0).sum(axis=1)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ergonomics._arrays import FloatArray, runs
+from ergonomics.angles._vectors import left_right
 from ergonomics.angles.body import BodyAngles
 from ergonomics.inputs import LiftInput, StationInput
 from ergonomics.methods import eaws, kim, niosh
@@ -77,20 +78,19 @@ def hand_geometry(
     positions: FloatArray, up: FloatArray, floor_offset_m: float
 ) -> tuple[FloatArray, ...]:
     """``(H_cm, V_cm, A_deg, hands_mid)`` per frame; ``hands_mid`` is ``(T, 3)`` metres."""
-    hands = positions[:, [Joint.HandLeft, Joint.HandRight]]
+    hands = left_right(positions, Joint.HandLeft, Joint.HandRight)
     # The midpoint of the tracked hands; one hand alone where the other is missing.
     seen = all_finite(hands)
     count = seen.sum(axis=1).astype(np.float64)
     total = np.where(seen[..., None], hands, 0.0).sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         mid = total / np.where(count > 0, count, np.nan)[:, None]
-    ankles = positions[:, [Joint.AnkleLeft, Joint.AnkleRight]].mean(axis=1)
+    ankles = left_right(positions, Joint.AnkleLeft, Joint.AnkleRight).mean(axis=1)
     rel = _horizontal(mid - ankles, up)
     h = norm(rel) * 100.0
     v = (mid @ up + floor_offset_m) * 100.0
-    feet = (
-        positions[:, [Joint.FootLeft, Joint.FootRight]]
-        - positions[:, [Joint.AnkleLeft, Joint.AnkleRight]]
+    feet = left_right(positions, Joint.FootLeft, Joint.FootRight) - left_right(
+        positions, Joint.AnkleLeft, Joint.AnkleRight
     )
     fwd = _horizontal(feet.mean(axis=1), up)
     hip = positions[:, Joint.HipRight] - positions[:, Joint.HipLeft]
