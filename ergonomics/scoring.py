@@ -177,8 +177,10 @@ def _worse_side(scores: FloatArray) -> np.ndarray:
 
 
 def _pick(per_side: Sequence[FloatArray], side: np.ndarray) -> FloatArray:
-    stacked = np.stack(per_side, axis=1)
-    return np.asarray(np.take_along_axis(stacked, side[:, None], axis=1)[:, 0])
+    """Per frame, the value of side ``side`` (``(T,)`` indices into ``per_side``)."""
+    if len(per_side) == 2:  # a plain select: several times cheaper than gathering a stack
+        return np.asarray(np.where(side == 1, per_side[1], per_side[0]))
+    return np.asarray(np.choose(side, per_side))
 
 
 def _worse_side_parts(sides: Sequence[Any], key: str) -> tuple[FloatArray, dict[str, FloatArray]]:
@@ -225,7 +227,8 @@ def _measured_or_entered(measured: FloatArray, fallback: float = 0.0) -> FloatAr
 def _wrist_entered(a: BodyAngles, inp: FrameInputs, side: np.ndarray) -> FloatArray:
     """``(T,)`` 1.0 where the scored side's wrist bend is entered (given, or the default),
     0.0 where it is measured."""
-    measured = np.take_along_axis(_wrist_measured(a, inp), side[:, None], axis=1)[:, 0]
+    both = _wrist_measured(a, inp)
+    measured = np.where(side == 1, both[:, 1], both[:, 0])
     return np.asarray((~measured).astype(np.float64))
 
 

@@ -54,11 +54,8 @@ def posture_flags(a: BodyAngles, th: Thresholds | None = None) -> PostureFlags:
     squatting = np.where(kneeling == 1.0, 0.0, both_deep)
     # The support leg is the one with the lower ankle (the other foot is lifted).
     support = np.where(ankle[:, 0] <= ankle[:, 1], 0, 1)
-    support_bent = flag(
-        np.take_along_axis(knee_bent, support[:, None], axis=1)[:, 0] == 1.0,
-        np.take_along_axis(knee_bent, support[:, None], axis=1)[:, 0],
-        diff,
-    )
+    support_knee = np.where(support == 1, knee_bent[:, 1], knee_bent[:, 0])
+    support_bent = flag(support_knee == 1.0, support_knee, diff)
     return PostureFlags(
         trunk_twisted=flag(np.abs(tw) > th.twist_deg, tw),
         trunk_side_bent=flag(np.abs(lat) > th.side_bend_deg, lat),
