@@ -20,11 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ergonomics._arrays import FloatArray
+from ergonomics.angles._vectors import left_right
 from ergonomics.angles.body import BodyAngles
 from ergonomics.anthropometry import DEFAULT_POPULATION, POPULATIONS, SOURCE, BodySize, Population
 from ergonomics.inputs import ReachTarget
 from ergonomics.provenance import Sourced, derived, entered
 from tracking.body import Joint
+from tracking.lastaxis import norm
 
 _HANDS = {
     "left": (Joint.ShoulderLeft, Joint.HandLeft),
@@ -97,14 +99,14 @@ def reach_targets(
         if body_height_m is not None
         else derived(estimate_stature(positions, up, floor_offset_m), "from the Head joint height")
     )
-    ankles = positions[:, [Joint.AnkleLeft, Joint.AnkleRight]].mean(axis=1)
+    ankles = left_right(positions, Joint.AnkleLeft, Joint.AnkleRight).mean(axis=1)
     ground = ankles - ((ankles @ up) + floor_offset_m)[:, None] * up
     out = []
     for target in targets:
         p = np.asarray(target.position_m)
         best = (np.inf, "left", 0)
         for hand, (_, j) in _HANDS.items():
-            d = np.linalg.norm(positions[:, j] - p, axis=-1)
+            d = norm(positions[:, j] - p)
             if np.isfinite(d).any() and np.nanmin(d) < best[0]:
                 best = (float(np.nanmin(d)), hand, int(np.nanargmin(d)))
         closest, hand, k = best

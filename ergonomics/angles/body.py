@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ergonomics._arrays import BoolArray, FloatArray
+from ergonomics.angles._vectors import left_right
 from ergonomics.angles.arms import arm_angles, arm_positions
 from ergonomics.angles.frames import body_frames
 from ergonomics.angles.legs import leg_angles, pelvis_speed
@@ -27,6 +28,7 @@ from ergonomics.angles.wrist import wrist_bend
 from tracking.body import N_JOINTS, Joint, JointSeries, TrackingState
 from tracking.conventions import NS_PER_S
 from tracking.errors import ValidationError
+from tracking.lastaxis import all_finite
 
 #: Joints without which no posture can be scored at all.
 CORE_JOINTS: tuple[Joint, ...] = (
@@ -141,7 +143,9 @@ def masked_positions(series: JointSeries) -> FloatArray:
     states = np.asarray(series.states)
     if pos.shape[0] == 0:
         raise ValidationError("series: no frames to analyse (T = 0)")
-    bad = ~np.isfinite(pos).all(axis=-1) & (states != TrackingState.NotTracked)
+    finite = all_finite(pos)
+    tracked = states != TrackingState.NotTracked
+    bad = ~finite & tracked
     if bad.any():
         frames, joints = np.nonzero(bad)
         names = sorted({Joint(int(j)).name for j in joints})
@@ -152,8 +156,10 @@ def masked_positions(series: JointSeries) -> FloatArray:
     ts = np.asarray(series.timestamp_ns)
     if ts.size > 1 and np.any(np.diff(ts) <= 0):
         raise ValidationError("timestamp_ns: timestamps must increase strictly")
-    pos[states == TrackingState.NotTracked] = np.nan
-    never = [j.name for j in CORE_JOINTS if not np.isfinite(pos[:, j]).all(axis=-1).any()]
+    pos[~tracked] = np.nan
+    # After the masking a joint is finite exactly where it was finite and not NotTracked.
+    seen = finite & tracked
+    never = [j.name for j in CORE_JOINTS if not seen[:, j].any()]
     if never:
         raise ValidationError(
             f"series: core joints never tracked ({', '.join(never)}); no posture can be computed"
@@ -206,9 +212,9 @@ def angles_from_positions(
     wrist_lat, half_width = arm_positions(pos, frames)
     knee, ankle_h, knee_above = leg_angles(pos, u, float(floor_offset_m))
     height = pos @ u
-    shoulders = height[:, [Joint.ShoulderLeft, Joint.ShoulderRight]]
-    wrists = height[:, [Joint.WristLeft, Joint.WristRight]]
-    elbows = height[:, [Joint.ElbowLeft, Joint.ElbowRight]]
+    shoulders = left_right(height, Joint.ShoulderLeft, Joint.ShoulderRight)
+    wrists = left_right(height, Joint.WristLeft, Joint.WristRight)
+    elbows = left_right(height, Joint.ElbowLeft, Joint.ElbowRight)
     states = np.asarray(series.states)
     low = {
         name: np.asarray((states[:, list(joints)] == TrackingState.Inferred).any(axis=1))
@@ -239,7 +245,7 @@ def angles_from_positions(
         wrist_lateral_m=wrist_lat,
         shoulder_half_width_m=half_width,
         wrist_above_shoulder_m=wrists - shoulders,
-        wrist_above_head_m=wrists - height[:, [Joint.Head]],
+        wrist_above_head_m=wrists - height[:, Joint.Head, None],
         elbow_above_shoulder_m=elbows - shoulders,
         knee_flexion_deg=knee,
         ankle_height_m=ankle_h,
