@@ -25,6 +25,7 @@ from the frame counter (:func:`repair_clock_jumps`).
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from typing import Final
 
@@ -42,6 +43,8 @@ FloatArray = npt.NDArray[np.float64]
 _NOT_TRACKED: Final = int(TrackingState.NotTracked)
 
 _EMPTY: Final = np.iinfo(np.int64).min // 4
+#: ``_FIRST_N[n]`` (MAX_BODIES,): the first ``n`` body slots.
+_FIRST_N: Final = np.arange(MAX_BODIES)[None, :] < np.arange(MAX_BODIES + 1)[:, None]
 
 
 @dataclass(frozen=True)
@@ -116,27 +119,40 @@ class FrameBuffer:
         s, k, b = n_sensors, max(config.buffer_frames, 2), MAX_BODIES
         self.config = config
         self.ts = np.full((s, k), _EMPTY, dtype=np.int64)
-        self.valid = np.zeros((s, k, b), dtype=bool)
-        self.tid = np.zeros((s, k, b), dtype=np.uint64)
-        self.pos = np.full((s, k, b, N_JOINTS, 3), np.nan)
-        self.states = np.zeros((s, k, b, N_JOINTS), dtype=np.uint8)
-        self.ori = np.full((s, k, b, N_JOINTS, 4), np.nan)
-        self.conf = np.zeros((s, k, b, N_JOINTS))
-        self.rear = np.zeros((s, k, b), dtype=bool)
-        #: Frames stored raw, not yet cleaned and un-mirrored (the engine does that in bulk).
-        self.pending = np.zeros((s, k), dtype=bool)
-        self._columns = (
-            self.pending,
-            self.valid,
-            self.tid,
-            self.pos,
-            self.states,
-            self.ori,
-            self.conf,
-            self.rear,
+        #: The same timestamps as plain lists (searched and shifted once per frame: as numpy
+        #: calls on rows of six that is most of a frame's cost).
+        self._ts_rows: list[list[int]] = self.ts.tolist()
+        # One record per buffered frame holding every column, so that shifting a sensor's
+        # frames is one copy, not one per column; the columns are views of its fields.
+        self._records = np.zeros(
+            (s, k),
+            dtype=np.dtype(
+                [
+                    ("pending", np.bool_),
+                    ("valid", np.bool_, (b,)),
+                    ("rear", np.bool_, (b,)),
+                    ("tid", np.uint64, (b,)),
+                    ("pos", np.float64, (b, N_JOINTS, 3)),
+                    ("states", np.uint8, (b, N_JOINTS)),
+                    ("ori", np.float64, (b, N_JOINTS, 4)),
+                    ("conf", np.float64, (b, N_JOINTS)),
+                ],
+                align=True,
+            ),
         )
-        #: Each sensor's row of every column (views), so that a shift is one slice each.
-        self._rows = [[col[i] for col in self._columns] for i in range(s)]
+        self.valid: npt.NDArray[np.bool_] = self._records["valid"]
+        self.tid: npt.NDArray[np.uint64] = self._records["tid"]
+        self.pos: FloatArray = self._records["pos"]
+        self.states: npt.NDArray[np.uint8] = self._records["states"]
+        self.ori: FloatArray = self._records["ori"]
+        self.conf: FloatArray = self._records["conf"]
+        self.rear: npt.NDArray[np.bool_] = self._records["rear"]
+        #: Frames stored raw, not yet cleaned and un-mirrored (the engine does that in bulk).
+        self.pending: npt.NDArray[np.bool_] = self._records["pending"]
+        self.pos[:] = np.nan
+        self.ori[:] = np.nan
+        #: The records as raw bytes (S, K, itemsize): a shift is one plain memory copy.
+        self._bytes = self._records.view(np.uint8).reshape(s, k, -1)
 
     def newest(self) -> npt.NDArray[np.int64]:
         """``(S,)`` reference time of each sensor's newest frame (a very negative number when
@@ -158,28 +174,29 @@ class FrameBuffer:
         """Store one frame of ``n <= 6`` bodies (camera space) as it came, ``pending`` the
         engine's cleaning and un-mirroring; returns why it was dropped (a duplicate or too
         late for the buffer) or ``None``."""
-        row = self.ts[sensor]
-        i = int(np.searchsorted(row, t_ns, side="left"))
-        if i < row.shape[0] and row[i] == t_ns:
+        row = self._ts_rows[sensor]
+        i = bisect.bisect_left(row, t_ns)
+        if i < len(row) and row[i] == t_ns:
             return "duplicate timestamp"
         if i == 0:
             return "late: older than every buffered frame"
         # Shift frames [1, i) one slot left and write the new one at i - 1.
-        row[: i - 1] = row[1:i]
-        row[i - 1] = t_ns
-        for col in self._rows[sensor]:
-            col[: i - 1] = col[1:i]
+        del row[0]
+        row.insert(i - 1, t_ns)
+        self.ts[sensor] = row
+        raw = self._bytes[sensor]
+        raw[: i - 1] = raw[1:i]
+        k = i - 1
         n = tracking_id.shape[0]
-        self.valid[sensor, i - 1] = False
-        self.rear[sensor, i - 1] = False
+        self.valid[sensor, k] = _FIRST_N[n]
+        self.rear[sensor, k] = False
         if n:  # an empty frame has nothing more to store (its slots are never read)
-            self.valid[sensor, i - 1, :n] = True
-            self.tid[sensor, i - 1, :n] = tracking_id
-            self.pos[sensor, i - 1, :n] = positions
-            self.states[sensor, i - 1, :n] = states
-            self.ori[sensor, i - 1, :n] = orientations
-            self.conf[sensor, i - 1, :n] = confidence
-        self.pending[sensor, i - 1] = pending
+            self.tid[sensor, k, :n] = tracking_id
+            self.pos[sensor, k, :n] = positions
+            self.states[sensor, k, :n] = states
+            self.ori[sensor, k, :n] = orientations
+            self.conf[sensor, k, :n] = confidence
+        self.pending[sensor, k] = pending
         return None
 
     def align(self, t_ns: int) -> Aligned:
@@ -190,7 +207,7 @@ class FrameBuffer:
         # Which frames each sensor's bodies come from: a few integers per sensor, in plain
         # Python (as (S,) arrays it was two dozen numpy calls on arrays of six elements).
         k0s, k1s, us, oks, t1s = [], [], [], [], []
-        for row in self.ts.tolist():
+        for row in self._ts_rows:
             i_le = sum(1 for x in row if x <= t_ns) - 1  # last frame at or before t
             i_c = max(i_le, 0)
             has_le = i_le >= 0 and row[i_c] > _EMPTY

@@ -217,7 +217,9 @@ class PersonTracker:
         c = self.config
         s_n, b_n = valid.shape
         valid = valid & lastaxis.all_finite(centres)
-        dt = np.clip((t_ns - self.last_ns) / NS_PER_S, 0.0, 0.5)
+        since_s = (t_ns - self.last_ns) / NS_PER_S
+        # np.minimum/np.maximum: np.clip's values at a fraction of its call overhead.
+        dt = np.minimum(np.maximum(since_s, 0.0), 0.5)
         pred = self.centre + self.velocity * dt[:, None]
         dist = _horizontal_distance(centres[:, :, None, :], pred[None, None])  # (S, B, P)
         dist = np.where(np.isfinite(dist) & self.active[None, None], dist, _BIG)
@@ -228,7 +230,7 @@ class PersonTracker:
             & (dist < c.sticky_gate_m)
         )
         # A person unseen for a while may have walked on: its gate grows with the time.
-        unseen_s = np.clip((t_ns - self.last_ns) / NS_PER_S - 0.1, 0.0, c.keep_s)
+        unseen_s = np.minimum(np.maximum(since_s - 0.1, 0.0), c.keep_s)
         gate = c.gate_m + c.reacquire_speed * unseen_s
         slot = np.full((s_n, b_n), -1, dtype=np.int64)
         one = sticky.sum(axis=2) == 1
@@ -403,8 +405,7 @@ class PersonTracker:
         dt = (t_ns - self.last_ns) / NS_PER_S
         ok = seen & lastaxis.all_finite(centre)
         moving = ok & (self.ticks > 0) & (dt > 0) & (dt < 0.5)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            v = (centre - self.centre) / np.where(moving, dt, 1.0)[:, None]
+        v = (centre - self.centre) / np.where(moving, dt, 1.0)[:, None]  # dt > 0 where moving
         self.velocity = np.where(moving[:, None], 0.7 * self.velocity + 0.3 * v, self.velocity)
         self.velocity = np.where((ok & ~moving)[:, None], 0.0, self.velocity)
         self.centre = np.where(ok[:, None], centre, self.centre)

@@ -66,9 +66,8 @@ def _mean_of_finite(values: FloatArray, ok: npt.NDArray[np.bool_], w: FloatArray
     wherever ``ok`` is not (the masks computed once by the caller)."""
     total = w.sum(axis=0)
     s = (w[..., None] * np.where(ok[..., None], values, 0.0)).sum(axis=0)
-    total[total <= 0] = np.nan
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return s / total[..., None]
+    total[total <= 0] = np.nan  # NaN, not a division by zero: no warning to silence
+    return np.asarray(s / total[..., None])
 
 
 def quaternion_mean(quats: FloatArray, weights: FloatArray) -> FloatArray:
@@ -86,8 +85,7 @@ def quaternion_mean(quats: FloatArray, weights: FloatArray) -> FloatArray:
     s = (ws[..., None] * q).sum(axis=0)
     n = lastaxis.norm(s)[..., None]
     n[n <= 1e-12] = np.nan
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return s / n
+    return np.asarray(s / n)
 
 
 def combine(
@@ -111,7 +109,8 @@ def combine(
     # ``w`` is zero wherever a position is not finite (``have`` implies finite).
     pos = _mean_of_finite(positions, have, w)
     ori = quaternion_mean(orientations, w)
-    confidence = 1.0 - np.prod(1.0 - np.clip(w, 0.0, 1.0), axis=0)
+    # np.minimum/np.maximum: the same values as np.clip at a fraction of its call overhead.
+    confidence = 1.0 - np.prod(1.0 - np.minimum(np.maximum(w, 0.0), 1.0), axis=0)
     confidence[fallback] = 0.0
     tracked_share = np.where(states == _TRACKED, w, 0.0).sum(axis=0)
     out_states = np.where((tracked_share > 0.5 * total) & ~fallback, _TRACKED, _INFERRED)

@@ -622,7 +622,8 @@ class FusionEngine:
         newest = self.buffer.newest()
         ever = np.array(self._last_fn) >= 0
         silent = ever & (t_ns - newest > self.config.silent_s * NS_PER_S)
-        for s in np.flatnonzero(silent & ~self._silent):
+        newly = silent & ~self._silent
+        for s in np.flatnonzero(newly) if newly.any() else ():
             self.issues.report(
                 "sensor_silent",
                 self.sensor_ids[s],

@@ -121,8 +121,7 @@ def feet_direction(positions: FloatArray) -> tuple[FloatArray, FloatArray]:
     legs = np.asarray(positions, dtype=np.float64)[..., _LEGS, :]  # one gather: (..., 6, 3)
     knee, ankle, foot = legs[..., 0:2, :], legs[..., 2:4, :], legs[..., 4:6, :]
     shin = knee - ankle  # (..., 2, 3): both legs
-    with np.errstate(invalid="ignore"):
-        upright = shin[..., 1] > 0.7 * lastaxis.norm(shin)
+    upright = shin[..., 1] > 0.7 * lastaxis.norm(shin)  # NaN compares False, silently
     v = foot - ankle
     nan = np.isnan(v)
     use = upright & ~(nan[..., 0] | nan[..., 1] | nan[..., 2])
@@ -168,7 +167,8 @@ def rear_score(
     feet, length = feet_direction(positions)
     k = (states[..., _FEET_ANKLES] != _NOT_TRACKED).view(np.uint8)
     feet_ok = (k[..., 0] + k[..., 1] + k[..., 2] + k[..., 3]) / 4.0
-    reliability = np.clip(np.where(np.isnan(length), 0.0, length) / config.min_feet_m, 0, 1)
+    # Lengths are >= 0: np.minimum alone clips them (np.clip costs several times its call).
+    reliability = np.minimum(np.where(np.isnan(length), 0.0, length) / config.min_feet_m, 1.0)
     along = _dot(fwd, feet)
     score = score + config.feet * reliability * feet_ok * np.where(np.isnan(along), 0.0, along)
     if prior_lateral is not None:
@@ -176,7 +176,7 @@ def rear_score(
         score = score + config.prior * np.where(np.isnan(agree), 0.0, agree)
     if velocity is not None:
         heading, speed = _xz(velocity)
-        moving = np.clip(np.where(np.isnan(speed), 0.0, speed) / config.walk_speed, 0, 1)
+        moving = np.minimum(np.where(np.isnan(speed), 0.0, speed) / config.walk_speed, 1.0)
         ahead = _dot(fwd, heading)
         score = score + config.motion * moving * np.where(np.isnan(ahead), 0.0, ahead)
     collar_lost = (states[..., _SL] != _TRACKED) & (states[..., _SR] != _TRACKED)

@@ -74,11 +74,16 @@ class ConstantVelocityKalman:
 
     def __init__(self, n: int, config: FilterConfig) -> None:
         self.config = config
-        self.x = np.full((n, N_JOINTS, 3), np.nan)
-        self.v = np.zeros((n, N_JOINTS, 3))
-        self.pxx = np.zeros((n, N_JOINTS))
-        self.pxv = np.zeros((n, N_JOINTS))
-        self.pvv = np.zeros((n, N_JOINTS))
+        #: The whole state of a joint in one row, ``x`` (3), ``v`` (3), ``pxx``, ``pxv``,
+        #: ``pvv``: a tick reads and writes its tracks with one gather and one scatter (six
+        #: arrays were eighteen numpy calls on a handful of joints). The attributes are views.
+        self._state = np.zeros((n, N_JOINTS, 9))
+        self.x = self._state[..., 0:3]
+        self.v = self._state[..., 3:6]
+        self.pxx = self._state[..., 6]
+        self.pxv = self._state[..., 7]
+        self.pvv = self._state[..., 8]
+        self.x[:] = np.nan
         self.t_ns = np.zeros((n, N_JOINTS), dtype=np.int64)
 
     def reset(self, tracks: npt.NDArray[np.bool_]) -> None:
@@ -93,20 +98,28 @@ class ConstantVelocityKalman:
         c = self.config
         if not np.isfinite(c.accel_sigma):
             return z
-        x, v = self.x[tracks], self.v[tracks]
-        dt = (t_ns - self.t_ns[tracks]) / NS_PER_S
+        state = self._state[tracks]
+        last_ns = self.t_ns[tracks]
+        dt = (t_ns - last_ns) / NS_PER_S
         seen = np.asarray(lastaxis.all_finite(z))
         r = c.meas_sigma**2 / np.maximum(confidence, 0.05)
         x_new, v_new, pxx_new, pxv_new, pvv_new, _ = kalman_step(
-            x, v, self.pxx[tracks], self.pxv[tracks], self.pvv[tracks], z, r, dt, c
+            state[..., 0:3],
+            state[..., 3:6],
+            state[..., 6],
+            state[..., 7],
+            state[..., 8],
+            z,
+            r,
+            dt,
+            c,
         )
         upd = seen[..., None]
-        self.x[tracks] = np.where(upd, x_new, x)
-        self.v[tracks] = np.where(upd, v_new, v)
-        self.pxx[tracks] = np.where(seen, pxx_new, self.pxx[tracks])
-        self.pxv[tracks] = np.where(seen, pxv_new, self.pxv[tracks])
-        self.pvv[tracks] = np.where(seen, pvv_new, self.pvv[tracks])
-        self.t_ns[tracks] = np.where(seen, t_ns, self.t_ns[tracks])
+        new = np.concatenate(
+            (x_new, v_new, pxx_new[..., None], pxv_new[..., None], pvv_new[..., None]), axis=-1
+        )
+        self._state[tracks] = np.where(upd, new, state)
+        self.t_ns[tracks] = np.where(seen, t_ns, last_ns)
         return np.asarray(np.where(upd, x_new, np.nan))
 
 
@@ -209,11 +222,10 @@ class BoneModel:
         use = good[:, _CHILD_OF_BONE] & good[:, _PARENT_OF_BONE] & np.isfinite(length)
         n = self.count[tracks]
         new_n = np.where(use, np.minimum(n + 1, self.config.bone_memory), n)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            mean = (
-                self.lengths[tracks] + (np.where(use, length, 0.0) - self.lengths[tracks]) / new_n
-            )
-        self.lengths[tracks] = np.where(use, mean, self.lengths[tracks])
+        old = self.lengths[tracks]
+        # Where ``use`` holds, new_n >= 1; elsewhere the mean is not kept (no 0 / 0 to silence).
+        mean = old + (np.where(use, length, 0.0) - old) / np.maximum(new_n, 1.0)
+        self.lengths[tracks] = np.where(use, mean, old)
         self.count[tracks] = new_n
 
     def enforce(
@@ -226,8 +238,8 @@ class BoneModel:
             return p
         target = self.lengths[tracks]
         active = self.count[tracks] >= c.bone_min_frames
-        mobility = 1.0 - 0.9 * np.clip(
-            np.where(np.isnan(confidence), 0.0, confidence), 0.0, 1.0
+        mobility = 1.0 - 0.9 * np.minimum(
+            np.maximum(np.where(np.isnan(confidence), 0.0, confidence), 0.0), 1.0
         )  # (k, 25)
         m_a = mobility[:, _PARENT_OF_BONE]
         m_b = mobility[:, _CHILD_OF_BONE]
@@ -237,13 +249,12 @@ class BoneModel:
             d = out[:, _CHILD_OF_BONE] - out[:, _PARENT_OF_BONE]  # (k, 24, 3)
             length = lastaxis.norm(d)
             ok = active & np.isfinite(length) & (length > 1e-6)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                corr = np.where(
-                    ok[..., None],
-                    (c.bone_stiffness * (length - target) / np.where(ok, length, 1.0))[..., None]
-                    * d,
-                    0.0,
-                )
+            # The divisor is a length > 1e-6 or 1: nothing to silence.
+            corr = np.where(
+                ok[..., None],
+                (c.bone_stiffness * (length - target) / np.where(ok, length, 1.0))[..., None] * d,
+                0.0,
+            )
             delta = _AT_PARENT @ (share_a[..., None] * corr) - _AT_CHILD @ (
                 (1 - share_a)[..., None] * corr
             )

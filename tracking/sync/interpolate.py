@@ -21,6 +21,10 @@ from tracking.errors import ValidationError
 #: Longest interval interpolated across: 1.6 frame periods, so consecutive frames with
 #: acquisition jitter are bridged and a dropped frame is a gap.
 DEFAULT_MAX_GAP_NS: Final = int(1.6 * KINECT2_PERIOD_NS)
+#: Up to this many quaternions :func:`slerp` broadcasts its weights (few numpy calls); beyond,
+#: it works component by component (broadcasting (..., 1) against (..., 4) costs several
+#: times the arithmetic on long arrays).
+_FEW: Final = 1024
 
 
 def slerp(
@@ -44,6 +48,11 @@ def slerp(
         w0 = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) / np.where(near, 1.0, sin))
         w1 = np.where(near, t, np.sin(t * theta) / np.where(near, 1.0, sin))
         w1 = np.where(flip, -w1, w1)
+        if w0.size <= _FEW:
+            # A live tick's few quaternions: the same arithmetic in a quarter of the numpy
+            # calls (the sum over four components adds in the same order either way).
+            q = w0[..., None] * a + w1[..., None] * b
+            return np.asarray(q / np.sqrt((q * q).sum(axis=-1))[..., None])
         parts = [w0 * a[..., i] + w1 * b[..., i] for i in range(4)]
         n = np.sqrt(
             ((parts[0] * parts[0] + parts[1] * parts[1]) + parts[2] * parts[2])
