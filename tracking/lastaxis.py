@@ -7,7 +7,8 @@ numpy reduces a contiguous last axis of length 3 or 4 one group at a time: on th
 one core), and ``np.linalg.norm(x, axis=-1)`` and ``np.isfinite(x).all(axis=-1)`` likewise.
 The written-out sums add in numpy's order (sequentially: it sums fewer than eight terms
 that way), so the results are bit-identical to ``np.sum(a * b, axis=-1)`` and
-``np.linalg.norm``.
+``np.linalg.norm``. On a few dozen vectors (one person's joints) the call overhead is what
+counts and ``np.sum`` (two calls instead of six) is the faster: :func:`dot` takes it there.
 """
 
 from __future__ import annotations
@@ -18,8 +19,14 @@ import numpy.typing as npt
 FloatArray = npt.NDArray[np.float64]
 
 
+#: Up to this many values (vectors x components) :func:`dot` reduces with ``np.sum``.
+_FEW = 128
+
+
 def dot(a: FloatArray, b: FloatArray) -> FloatArray:
     """``(...)`` the sum over the last axis of ``a * b`` (``(..., D)``, broadcast)."""
+    if a.size <= _FEW and b.size <= _FEW:
+        return np.asarray((a * b).sum(axis=-1))
     out = a[..., 0] * b[..., 0]
     for i in range(1, a.shape[-1]):
         out += a[..., i] * b[..., i]

@@ -122,6 +122,7 @@ class FrameBuffer:
         #: The same timestamps as plain lists (searched and shifted once per frame: as numpy
         #: calls on rows of six that is most of a frame's cost).
         self._ts_rows: list[list[int]] = self.ts.tolist()
+        self._sensors = np.arange(s)
         # One record per buffered frame holding every column, so that shifting a sensor's
         # frames is one copy, not one per column; the columns are views of its fields.
         self._records = np.zeros(
@@ -203,12 +204,12 @@ class FrameBuffer:
         """Every sensor's bodies at ``t_ns`` (reference clock), vectorised over sensors,
         bodies and joints (see the module docstring for the rules)."""
         c = self.config
-        s_n, k_n = self.ts.shape
+        k_n = self.ts.shape[1]
         # Which frames each sensor's bodies come from: a few integers per sensor, in plain
         # Python (as (S,) arrays it was two dozen numpy calls on arrays of six elements).
         k0s, k1s, us, oks, t1s = [], [], [], [], []
         for row in self._ts_rows:
-            i_le = sum(1 for x in row if x <= t_ns) - 1  # last frame at or before t
+            i_le = bisect.bisect_right(row, t_ns) - 1  # last frame at or before t (sorted)
             i_c = max(i_le, 0)
             has_le = i_le >= 0 and row[i_c] > _EMPTY
             exact = has_le and row[i_c] == t_ns
@@ -233,7 +234,7 @@ class FrameBuffer:
             us.append(u)
             oks.append(ok)
             t1s.append(row[a1])
-        sidx = np.arange(s_n)
+        sidx = self._sensors
         k0 = np.array(k0s)
         k1 = np.array(k1s)
         ok_s = np.array(oks, dtype=bool)

@@ -156,7 +156,11 @@ def quaternion_left_matrix(a: FloatArray) -> FloatArray:
 
 
 def fill_missing(
-    positions: FloatArray, memory: FloatArray, weights: FloatArray | None = None
+    positions: FloatArray,
+    memory: FloatArray,
+    weights: FloatArray | None = None,
+    *,
+    measured: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
     """Fill joints no view has from the person's last known skeleton (short drop-outs).
 
@@ -166,11 +170,14 @@ def fill_missing(
     squares over the joints both have, weighted by ``weights`` (P, 25) if given), and the
     missing joints are taken from it. Returns the
     positions and ``(P, 25)`` which joints were filled. A person with fewer than three joints
-    in common keeps its NaN joints."""
-    missing = np.asarray(~lastaxis.all_finite(positions))
+    in common keeps its NaN joints. ``measured``: ``all_finite(positions)`` if the caller
+    has it."""
+    if measured is None:
+        measured = np.asarray(lastaxis.all_finite(positions))
+    missing = ~measured
     if not missing.any():  # the usual tick: nothing to fill, no fit to make
         return positions.copy(), missing
-    both = np.asarray(lastaxis.all_finite(positions) & lastaxis.all_finite(memory))
+    both = np.asarray(measured & lastaxis.all_finite(memory))
     w = both * (1.0 if weights is None else np.where(both, weights, 0.0) + 1e-6 * both)
     total = w.sum(axis=1)
     ok = (both.sum(axis=1) >= 3) & (total > 0)

@@ -52,6 +52,7 @@ from tracking.fusion.facing import (
     feet_direction,
     forward_axis,
     lateral_axis,
+    lateral_axis_of_four,
     rear_score,
     user_rotation,
 )
@@ -300,7 +301,10 @@ class FusionEngine:
                     self.issues.report("late_frame", sensor_id, t_ref, f"frame dropped: {why}")
                 return
             pos = np.asarray(positions, dtype=np.float64).reshape(n, N_JOINTS, 3)
-            st = np.asarray(states, dtype=np.int64).reshape(n, N_JOINTS)
+            st = np.asarray(states)
+            if st.dtype != np.uint8:  # a recording's states are uint8 already: no copy
+                st = st.astype(np.int64)
+            st = st.reshape(n, N_JOINTS)
             ori = (
                 np.full((n, N_JOINTS, 4), np.nan)
                 if orientations is None
@@ -330,7 +334,10 @@ class FusionEngine:
                 f"duplicated tracking ids or more than {MAX_BODIES} bodies: extra ones ignored",
             )
             tid, pos, st, ori, conf = tid[keep], pos[keep], st[keep], ori[keep], conf[keep]
-        st8 = np.where((st >= 0) & (st <= 2), st, _BAD_STATE).astype(np.uint8)
+        if st.dtype == np.uint8:
+            st8 = np.where(st <= 2, st, np.uint8(_BAD_STATE))
+        else:
+            st8 = np.where((st >= 0) & (st <= 2), st, _BAD_STATE).astype(np.uint8)
         t_ref = self._reference_time(s, fn, ts)
         why = self.buffer.insert(s, t_ref, tid, pos, st8, ori, conf)
         if why is not None:
@@ -491,11 +498,15 @@ class FusionEngine:
         fused = combine(views.world, views.orientations, views.states, w)
         seen = np.asarray(views.present.any(axis=0))  # (A,)
         measured = np.asarray(lastaxis.all_finite(fused.positions))
-        self._memory[act] = np.where(measured[..., None], fused.positions, self._memory[act])
-        self._memory_ns[act] = np.where(measured, t_ns, self._memory_ns[act])
-        fresh = (t_ns - self._memory_ns[act]) <= cfg.fill_s * NS_PER_S
-        memory = np.where(fresh[..., None], self._memory[act], np.nan)
-        positions, filled = fill_missing(fused.positions, memory, fused.confidence)
+        memory = np.where(measured[..., None], fused.positions, self._memory[act])
+        memory_ns = np.where(measured, t_ns, self._memory_ns[act])
+        self._memory[act] = memory
+        self._memory_ns[act] = memory_ns
+        fresh = (t_ns - memory_ns) <= cfg.fill_s * NS_PER_S
+        memory = np.where(fresh[..., None], memory, np.nan)
+        positions, filled = fill_missing(
+            fused.positions, memory, fused.confidence, measured=measured
+        )
         states = np.where(filled, _INFERRED, fused.states).astype(np.uint8)
         if cfg.method == "ours" and cfg.filter is not None and seen.any():
             positions = self._smooth(positions, states, fused.confidence, seen, act, t_ns)
@@ -510,9 +521,7 @@ class FusionEngine:
         # view would otherwise lock its errors in).
         lr = views.world[:, :, _LEFT_RIGHT]
         have = np.asarray(lastaxis.all_finite(lr))
-        consensus = np.full(fused.positions.shape, np.nan)
-        consensus[:, _LEFT_RIGHT] = weighted_mean(lr, have.astype(np.float64))
-        lateral[act] = lateral_axis(consensus)
+        lateral[act] = lateral_axis_of_four(weighted_mean(lr, have.astype(np.float64)))
         self.tracker.update(
             seen_p, centre, lateral, t_ns, self._look.learnt(cfg.association.appearance_frames)
         )
@@ -566,7 +575,7 @@ class FusionEngine:
         pm = present[..., None]
         cam = np.where(pm[..., None], al.positions[si, b], np.nan)
         wpos = np.where(pm[..., None], world[si, b], np.nan)
-        states = np.where(pm, al.states[si, b], 0).astype(np.uint8)
+        states = np.where(pm, al.states[si, b], np.uint8(0))
         ori = np.matmul(al.orientations[si, b], self._qmat_t)  # q_rot * q, (S, A, 25, 4)
         return Views(
             present=present,

@@ -108,6 +108,12 @@ def lateral_axis(positions: FloatArray) -> FloatArray:
     return _xz(_pair_sum(np.asarray(positions, dtype=np.float64), _SL, _SR, _HL, _HR))[0]
 
 
+def lateral_axis_of_four(four: FloatArray) -> FloatArray:
+    """:func:`lateral_axis` of bodies given only by their shoulders and hips ``(..., 4, 3)``,
+    in the order left shoulder, right shoulder, left hip, right hip."""
+    return _xz(_pair_sum(four, 0, 1, 2, 3))[0]
+
+
 def forward_axis(positions: FloatArray) -> FloatArray:
     """``(..., 3)`` the labelled forward direction, ``left x up`` (horizontal, unit)."""
     return _left_to_forward(lateral_axis(positions))
