@@ -416,18 +416,21 @@ class PersonTracker:
         if self.settling.any():
             self._settle(bones, t_ns)
         timed_out = self.active & ((t_ns - self.last_ns) > c.keep_s * NS_PER_S)
-        merged = np.zeros_like(timed_out)
-        act = np.flatnonzero(self.active & ~timed_out)
+        lost = timed_out.any()
+        act = np.flatnonzero(self.active & ~timed_out) if lost else np.flatnonzero(self.active)
+        gone = timed_out
         if act.size > 1:
+            merged = np.zeros_like(timed_out)
             merged[act] = self._duplicates(act, t_ns)
-        for p in np.flatnonzero(timed_out):
+            gone = timed_out | merged
+        for p in np.flatnonzero(timed_out) if lost else ():
             learnt = np.full(len(BONES), np.nan) if bones is None else bones[p].copy()
             self.lost.append(
                 LostPerson(int(self.person_id[p]), self.centre[p].copy(), t_ns, learnt)
             )
-        gone = timed_out | merged
-        self.active &= ~gone
-        self.member_ok[:, gone] = False
+        if gone.any():  # the usual tick loses no one
+            self.active &= ~gone
+            self.member_ok[:, gone] = False
 
     def _duplicates(self, act: npt.NDArray[np.intp], t_ns: int) -> npt.NDArray[np.bool_]:
         """``(A,)`` which of the active slots ``act`` are the younger of two persons that are

@@ -151,8 +151,9 @@ def kalman_step(
     q = config.accel_sigma**2
     # Predict: x = x + v dt; P = F P F' + Q.
     xp = x + v * dt[..., None]
-    pxx_p = pxx + 2 * dt * pxv + dt**2 * pvv + q * dt**3 / 3
-    pxv_p = pxv + dt * pvv + q * dt**2 / 2
+    dt2 = dt**2
+    pxx_p = pxx + 2 * dt * pxv + dt2 * pvv + q * dt**3 / 3
+    pxv_p = pxv + dt * pvv + q * dt2 / 2
     pvv_p = pvv + q * dt
     innov = z - xp
     dist = lastaxis.norm(innov)

@@ -50,16 +50,18 @@ def clean_bodies(
     pos = np.asarray(positions, dtype=np.float64)
     st_in = np.asarray(states)
     finite = lastaxis.all_finite(pos)
-    bad_state = (st_in < 0) | (st_in > 2)
+    # Unsigned states (a recording's, the engine's buffer) cannot be negative: one test.
+    bad_state = (st_in > 2) if st_in.dtype.kind == "u" else (st_in < 0) | (st_in > 2)
     bad = (bad_state | (~finite & (st_in != _NOT_TRACKED))).any(axis=-1)
     st = np.where(finite & ~bad_state, st_in, _NOT_TRACKED).astype(np.uint8)
     empty = (st == _NOT_TRACKED).all(axis=-1)
     pos = np.where(finite[..., None], pos, np.nan)
     ori = np.asarray(orientations, dtype=np.float64)
     norm = lastaxis.norm(ori)[..., None]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ori = np.where(norm > 1e-6, ori / norm, np.nan)
+    unit = norm > 1e-6
+    ori = np.where(unit, ori / np.where(unit, norm, 1.0), np.nan)  # no 0 / 0 to silence
     conf = np.asarray(confidence, dtype=np.float64)
     conf = np.where(np.isnan(conf), STATE_CONFIDENCE[st], conf)
-    conf = np.clip(conf, 0.0, 1.0) * (st != _NOT_TRACKED)
+    # np.minimum/np.maximum: np.clip's values at a fraction of its call overhead.
+    conf = np.minimum(np.maximum(conf, 0.0), 1.0) * (st != _NOT_TRACKED)
     return Cleaned(pos, st, ori, conf, np.asarray(bad), np.asarray(empty))
