@@ -229,10 +229,16 @@ class FusionEngine:
         self.tracker = PersonTracker(n, self.config.association)
         fcfg = self.config.filter or FilterConfig()
         self._filter = ConstantVelocityKalman(p, fcfg)
+        #: Both bone models in one (slots, then the same slots again), so that a tick teaches
+        #: both in one update; ``_bones`` and ``_look`` are views of its halves.
+        self._bone_pair = BoneModel(2 * p, fcfg)
         self._bones = BoneModel(p, fcfg)
         #: Bone lengths as an appearance cue (re-acquisition): learnt from every Tracked fused
         #: joint, whatever its confidence (a body re-appearing at an edge has few confident).
         self._look = BoneModel(p, fcfg)
+        for model, half in ((self._bones, slice(0, p)), (self._look, slice(p, 2 * p))):
+            model.lengths = self._bone_pair.lengths[half]
+            model.count = self._bone_pair.count[half]
         self._slot_pid = np.zeros(p, dtype=np.int64)
         self._flip = np.zeros(p, dtype=np.int64)
         self._torsos = np.full((p, 2, 3), np.nan)
@@ -605,8 +611,12 @@ class FusionEngine:
         p, conf, idx = positions[seen], confidence[seen], act[seen]
         tracked = states[seen] == _TRACKED
         length = bone_lengths(p)  # both bone models learn from the same lengths
-        self._bones.update(p, tracked & (conf > 0.5), idx, length=length)
-        self._look.update(p, tracked, idx, length=length)
+        self._bone_pair.update(
+            None,
+            np.concatenate((tracked & (conf > 0.5), tracked)),
+            np.concatenate((idx, idx + self._bones.lengths.shape[0])),
+            length=np.concatenate((length, length)),
+        )
         smooth = self._filter(p, conf, t_ns, idx)
         out = positions.copy()
         out[seen] = self._bones.enforce(smooth, conf, idx)

@@ -210,15 +210,18 @@ class BoneModel:
 
     def update(
         self,
-        p: FloatArray,
+        p: FloatArray | None,
         good: npt.NDArray[np.bool_],
         tracks: npt.NDArray[np.intp],
         *,
         length: FloatArray | None = None,
     ) -> None:
         """Learn from positions ``(k, 25, 3)`` where ``good`` ``(k, 25)`` marks confident joints;
-        ``length``: :func:`bone_lengths` of ``p`` if the caller has it."""
+        ``length``: :func:`bone_lengths` of ``p`` if the caller has it (then ``p`` may be
+        ``None``)."""
         if length is None:
+            if p is None:
+                raise ValueError("BoneModel.update: neither positions nor bone lengths given")
             length = bone_lengths(p)
         use = good[:, _CHILD_OF_BONE] & good[:, _PARENT_OF_BONE] & np.isfinite(length)
         n = self.count[tracks]
