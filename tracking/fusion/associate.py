@@ -191,14 +191,19 @@ class PersonTracker:
         hit = (tracking_id[:, :, None] == self.member[sensors][:, None, :]) & self.member_ok[
             sensors
         ][:, None, :]
-        at = self.centre[None]
-        if t_ns is not None:
-            dt = np.clip((t_ns[:, None] - self.last_ns[None]) / NS_PER_S, 0.0, 0.5)
-            at = at + self.velocity[None] * dt[..., None]  # (n, P, 3)
-        dist = _horizontal_distance(centres[:, :, None, :], at[:, None])
-        dist = np.where(self.active[None, None] & np.isfinite(dist), dist, _BIG)
-        near = (dist == dist.min(axis=-1, keepdims=True)) & (dist < self.config.gate_m)
-        pick = np.where(hit.any(axis=-1, keepdims=True), hit, near)
+        known = hit.any(axis=-1, keepdims=True)
+        if known.all():  # the usual tick: every body already belongs to a person
+            pick = hit
+        else:
+            at = self.centre[None]
+            if t_ns is not None:
+                since_s = (t_ns[:, None] - self.last_ns[None]) / NS_PER_S
+                dt = np.minimum(np.maximum(since_s, 0.0), 0.5)  # np.clip's values, cheaper
+                at = at + self.velocity[None] * dt[..., None]  # (n, P, 3)
+            dist = _horizontal_distance(centres[:, :, None, :], at[:, None])
+            dist = np.where(self.active[None, None] & np.isfinite(dist), dist, _BIG)
+            near = (dist == dist.min(axis=-1, keepdims=True)) & (dist < self.config.gate_m)
+            pick = np.where(known, hit, near)
         pick &= np.cumsum(pick, axis=-1) == 1
         weights = pick.astype(np.float64)
         lat = weights @ np.where(np.isnan(self.lateral), 0, self.lateral)

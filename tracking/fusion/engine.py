@@ -99,6 +99,15 @@ _NO_BODIES: Final = (
 )
 
 
+def _floats(values: npt.ArrayLike) -> FloatArray:
+    """``values`` as a float array: a float array as it is (the buffer takes float32 into its
+    float64 columns exactly; a copy per column and frame is most of a frame's cost), anything
+    else converted to float64 (raising what numpy raises for what is not numbers)."""
+    if isinstance(values, np.ndarray) and values.dtype.kind == "f":
+        return values
+    return np.asarray(values, dtype=np.float64)
+
+
 def _as_int(value: object) -> int:
     try:
         return int(value)  # type: ignore[call-overload]
@@ -306,7 +315,7 @@ class FusionEngine:
                 if why is not None:
                     self.issues.report("late_frame", sensor_id, t_ref, f"frame dropped: {why}")
                 return
-            pos = np.asarray(positions, dtype=np.float64).reshape(n, N_JOINTS, 3)
+            pos = _floats(positions).reshape(n, N_JOINTS, 3)
             st = np.asarray(states)
             if st.dtype != np.uint8:  # a recording's states are uint8 already: no copy
                 st = st.astype(np.int64)
@@ -314,12 +323,12 @@ class FusionEngine:
             ori = (
                 np.full((n, N_JOINTS, 4), np.nan)
                 if orientations is None
-                else np.asarray(orientations, dtype=np.float64).reshape(n, N_JOINTS, 4)
+                else _floats(orientations).reshape(n, N_JOINTS, 4)
             )
             conf = (
                 np.full((n, N_JOINTS), np.nan)
                 if confidence is None
-                else np.asarray(confidence, dtype=np.float64).reshape(n, N_JOINTS)
+                else _floats(confidence).reshape(n, N_JOINTS)
             )
             fn, ts = int(frame_number), int(timestamp_ns)
         except (TypeError, ValueError, OverflowError) as exc:
