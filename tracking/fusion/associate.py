@@ -68,6 +68,8 @@ FloatArray = npt.NDArray[np.float64]
 
 _CENTRE: Final = np.array([int(Joint.SpineBase), int(Joint.SpineMid), int(Joint.SpineShoulder)])
 _BIG: Final = 1e6
+#: Up to this many bodies :func:`body_centres` sums with numpy's reductions (fewer calls).
+_FEW_BODIES: Final = 64
 #: An instant later than any (ns); its negation is earlier than any.
 _NEVER: Final = np.iinfo(np.int64).max // 4
 
@@ -100,12 +102,17 @@ def body_centres(positions: FloatArray) -> FloatArray:
     """``(..., 3)`` mean of the spine joints of bodies ``(..., 25, 3)`` (NaN joints skipped)."""
     p = positions[..., _CENTRE, :]
     ok = lastaxis.all_finite(p)
-    # Sums over the three joints written out (numpy's reduction over a 3-long axis is slow);
-    # the same order of additions.
-    o = ok.view(np.uint8)
-    n = o[..., 0] + o[..., 1] + o[..., 2]
     q = np.where(ok[..., None], p, 0.0)
-    s = q[..., 0, :] + q[..., 1, :] + q[..., 2, :]
+    if ok.size <= _FEW_BODIES * 3:
+        # A tick's few bodies: numpy's sums over the joint axis, which add in the same order
+        # as the written-out ones below, in two calls instead of four.
+        n = ok.sum(axis=-1)
+        s = q.sum(axis=-2)
+    else:
+        # Many bodies (the batch path): written out, the 3-long reductions cost numpy more.
+        o = ok.view(np.uint8)
+        n = o[..., 0] + o[..., 1] + o[..., 2]
+        s = q[..., 0, :] + q[..., 1, :] + q[..., 2, :]
     return np.asarray(s / np.where(n > 0, n, np.nan)[..., None])
 
 

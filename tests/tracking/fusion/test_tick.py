@@ -22,6 +22,7 @@ import tracking.lastaxis as lastaxis_module
 import tracking.sync.interpolate as interpolate_module
 from tracking.conventions import KINECT2_PERIOD_NS, MAX_BODIES, NS_PER_S
 from tracking.fusion.align import AlignConfig, FrameBuffer
+from tracking.fusion.associate import body_centres
 from tracking.fusion.engine import FusedFrame, FusionConfig, FusionEngine
 from tracking.fusion.filter import ConstantVelocityKalman, FilterConfig, kalman_step
 from tracking.fusion.offline import fuse_frames
@@ -206,6 +207,17 @@ def test_dot_of_a_few_vectors_is_the_componentwise_sum(seed: int, n: int, d: int
         square = square + a[..., i] * a[..., i]
     assert np.array_equal(lastaxis_module.dot(a, b), plain, equal_nan=True)
     assert np.array_equal(lastaxis_module.norm(a), np.sqrt(square), equal_nan=True)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 40))
+def test_centres_of_a_few_bodies_are_those_of_many(seed: int, n: int) -> None:
+    rng = np.random.default_rng(seed)
+    bodies = rng.normal(size=(n, 25, 3))
+    bodies[rng.random((n, 25)) < 0.3] = np.nan  # some spine joints missing, some bodies all
+    few = body_centres(bodies)
+    many = body_centres(np.tile(bodies, (100, 1, 1)))  # the written-out path
+    assert np.array_equal(few, many[:n], equal_nan=True)
 
 
 def _fuse(rec: Recording, plain: bool) -> tuple[list[FusedFrame], list[str]]:
