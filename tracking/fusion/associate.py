@@ -429,7 +429,8 @@ class PersonTracker:
             self._settle(bones, t_ns)
         timed_out = self.active & ((t_ns - self.last_ns) > c.keep_s * NS_PER_S)
         lost = timed_out.any()
-        act = np.flatnonzero(self.active & ~timed_out) if lost else np.flatnonzero(self.active)
+        # (P,) masks: .nonzero()[0] is np.flatnonzero in one call.
+        act = (self.active & ~timed_out).nonzero()[0] if lost else self.active.nonzero()[0]
         gone = timed_out
         if act.size > 1:
             merged = np.zeros_like(timed_out)

@@ -110,7 +110,8 @@ def combine(
     pos = _mean_of_finite(positions, have, w)
     ori = quaternion_mean(orientations, w)
     # np.minimum/np.maximum: the same values as np.clip at a fraction of its call overhead.
-    confidence = 1.0 - np.prod(1.0 - np.minimum(np.maximum(w, 0.0), 1.0), axis=0)
+    # np.multiply.reduce is np.prod without its Python-level wrapper.
+    confidence = 1.0 - np.multiply.reduce(1.0 - np.minimum(np.maximum(w, 0.0), 1.0), axis=0)
     confidence[fallback] = 0.0
     tracked_share = np.where(states == _TRACKED, w, 0.0).sum(axis=0)
     out_states = np.where((tracked_share > 0.5 * total) & ~fallback, _TRACKED, _INFERRED)

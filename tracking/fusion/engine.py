@@ -507,7 +507,7 @@ class FusionEngine:
             self._memory[changed] = np.nan
             self._slot_pid = self.tracker.person_id.copy()
             self.tracker.renamed[:] = False
-        act = np.flatnonzero(self.tracker.active)
+        act = self.tracker.active.nonzero()[0]  # np.flatnonzero of a 1-D array, one call
         views = self._views(al, world, slot, act)
         w = weigh(cfg.method, views, self._torsos[act] if act.size > 1 else None, cfg.weights)
         fused = combine(views.world, views.orientations, views.states, w)
@@ -556,7 +556,7 @@ class FusionEngine:
                 views=views.world[:, a] if cfg.keep_views else None,
                 weights=w[:, a] if cfg.keep_views else None,
             )
-            for a in np.flatnonzero(seen & confirmed)
+            for a in (seen & confirmed).nonzero()[0]
         )
         if self.tracker.overflow:
             self.issues.report(
