@@ -68,6 +68,8 @@ FloatArray = npt.NDArray[np.float64]
 
 _CENTRE: Final = np.array([int(Joint.SpineBase), int(Joint.SpineMid), int(Joint.SpineShoulder)])
 _BIG: Final = 1e6
+#: Up to this many bodies :func:`body_centres` sums with numpy's reductions (fewer calls).
+_FEW_BODIES: Final = 64
 #: An instant later than any (ns); its negation is earlier than any.
 _NEVER: Final = np.iinfo(np.int64).max // 4
 
@@ -100,12 +102,17 @@ def body_centres(positions: FloatArray) -> FloatArray:
     """``(..., 3)`` mean of the spine joints of bodies ``(..., 25, 3)`` (NaN joints skipped)."""
     p = positions[..., _CENTRE, :]
     ok = lastaxis.all_finite(p)
-    # Sums over the three joints written out (numpy's reduction over a 3-long axis is slow);
-    # the same order of additions.
-    o = ok.view(np.uint8)
-    n = o[..., 0] + o[..., 1] + o[..., 2]
     q = np.where(ok[..., None], p, 0.0)
-    s = q[..., 0, :] + q[..., 1, :] + q[..., 2, :]
+    if ok.size <= _FEW_BODIES * 3:
+        # A tick's few bodies: numpy's sums over the joint axis, which add in the same order
+        # as the written-out ones below, in two calls instead of four.
+        n = ok.sum(axis=-1)
+        s = q.sum(axis=-2)
+    else:
+        # Many bodies (the batch path): written out, the 3-long reductions cost numpy more.
+        o = ok.view(np.uint8)
+        n = o[..., 0] + o[..., 1] + o[..., 2]
+        s = q[..., 0, :] + q[..., 1, :] + q[..., 2, :]
     return np.asarray(s / np.where(n > 0, n, np.nan)[..., None])
 
 
@@ -191,14 +198,19 @@ class PersonTracker:
         hit = (tracking_id[:, :, None] == self.member[sensors][:, None, :]) & self.member_ok[
             sensors
         ][:, None, :]
-        at = self.centre[None]
-        if t_ns is not None:
-            dt = np.clip((t_ns[:, None] - self.last_ns[None]) / NS_PER_S, 0.0, 0.5)
-            at = at + self.velocity[None] * dt[..., None]  # (n, P, 3)
-        dist = _horizontal_distance(centres[:, :, None, :], at[:, None])
-        dist = np.where(self.active[None, None] & np.isfinite(dist), dist, _BIG)
-        near = (dist == dist.min(axis=-1, keepdims=True)) & (dist < self.config.gate_m)
-        pick = np.where(hit.any(axis=-1, keepdims=True), hit, near)
+        known = hit.any(axis=-1, keepdims=True)
+        if known.all():  # the usual tick: every body already belongs to a person
+            pick = hit
+        else:
+            at = self.centre[None]
+            if t_ns is not None:
+                since_s = (t_ns[:, None] - self.last_ns[None]) / NS_PER_S
+                dt = np.minimum(np.maximum(since_s, 0.0), 0.5)  # np.clip's values, cheaper
+                at = at + self.velocity[None] * dt[..., None]  # (n, P, 3)
+            dist = _horizontal_distance(centres[:, :, None, :], at[:, None])
+            dist = np.where(self.active[None, None] & np.isfinite(dist), dist, _BIG)
+            near = (dist == dist.min(axis=-1, keepdims=True)) & (dist < self.config.gate_m)
+            pick = np.where(known, hit, near)
         pick &= np.cumsum(pick, axis=-1) == 1
         weights = pick.astype(np.float64)
         lat = weights @ np.where(np.isnan(self.lateral), 0, self.lateral)
@@ -217,7 +229,9 @@ class PersonTracker:
         c = self.config
         s_n, b_n = valid.shape
         valid = valid & lastaxis.all_finite(centres)
-        dt = np.clip((t_ns - self.last_ns) / NS_PER_S, 0.0, 0.5)
+        since_s = (t_ns - self.last_ns) / NS_PER_S
+        # np.minimum/np.maximum: np.clip's values at a fraction of its call overhead.
+        dt = np.minimum(np.maximum(since_s, 0.0), 0.5)
         pred = self.centre + self.velocity * dt[:, None]
         dist = _horizontal_distance(centres[:, :, None, :], pred[None, None])  # (S, B, P)
         dist = np.where(np.isfinite(dist) & self.active[None, None], dist, _BIG)
@@ -228,7 +242,7 @@ class PersonTracker:
             & (dist < c.sticky_gate_m)
         )
         # A person unseen for a while may have walked on: its gate grows with the time.
-        unseen_s = np.clip((t_ns - self.last_ns) / NS_PER_S - 0.1, 0.0, c.keep_s)
+        unseen_s = np.minimum(np.maximum(since_s - 0.1, 0.0), c.keep_s)
         gate = c.gate_m + c.reacquire_speed * unseen_s
         slot = np.full((s_n, b_n), -1, dtype=np.int64)
         one = sticky.sum(axis=2) == 1
@@ -403,8 +417,7 @@ class PersonTracker:
         dt = (t_ns - self.last_ns) / NS_PER_S
         ok = seen & lastaxis.all_finite(centre)
         moving = ok & (self.ticks > 0) & (dt > 0) & (dt < 0.5)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            v = (centre - self.centre) / np.where(moving, dt, 1.0)[:, None]
+        v = (centre - self.centre) / np.where(moving, dt, 1.0)[:, None]  # dt > 0 where moving
         self.velocity = np.where(moving[:, None], 0.7 * self.velocity + 0.3 * v, self.velocity)
         self.velocity = np.where((ok & ~moving)[:, None], 0.0, self.velocity)
         self.centre = np.where(ok[:, None], centre, self.centre)
@@ -415,18 +428,22 @@ class PersonTracker:
         if self.settling.any():
             self._settle(bones, t_ns)
         timed_out = self.active & ((t_ns - self.last_ns) > c.keep_s * NS_PER_S)
-        merged = np.zeros_like(timed_out)
-        act = np.flatnonzero(self.active & ~timed_out)
+        lost = timed_out.any()
+        # (P,) masks: .nonzero()[0] is np.flatnonzero in one call.
+        act = (self.active & ~timed_out).nonzero()[0] if lost else self.active.nonzero()[0]
+        gone = timed_out
         if act.size > 1:
+            merged = np.zeros_like(timed_out)
             merged[act] = self._duplicates(act, t_ns)
-        for p in np.flatnonzero(timed_out):
+            gone = timed_out | merged
+        for p in np.flatnonzero(timed_out) if lost else ():
             learnt = np.full(len(BONES), np.nan) if bones is None else bones[p].copy()
             self.lost.append(
                 LostPerson(int(self.person_id[p]), self.centre[p].copy(), t_ns, learnt)
             )
-        gone = timed_out | merged
-        self.active &= ~gone
-        self.member_ok[:, gone] = False
+        if gone.any():  # the usual tick loses no one
+            self.active &= ~gone
+            self.member_ok[:, gone] = False
 
     def _duplicates(self, act: npt.NDArray[np.intp], t_ns: int) -> npt.NDArray[np.bool_]:
         """``(A,)`` which of the active slots ``act`` are the younger of two persons that are

@@ -66,9 +66,8 @@ def _mean_of_finite(values: FloatArray, ok: npt.NDArray[np.bool_], w: FloatArray
     wherever ``ok`` is not (the masks computed once by the caller)."""
     total = w.sum(axis=0)
     s = (w[..., None] * np.where(ok[..., None], values, 0.0)).sum(axis=0)
-    total[total <= 0] = np.nan
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return s / total[..., None]
+    total[total <= 0] = np.nan  # NaN, not a division by zero: no warning to silence
+    return np.asarray(s / total[..., None])
 
 
 def quaternion_mean(quats: FloatArray, weights: FloatArray) -> FloatArray:
@@ -86,8 +85,7 @@ def quaternion_mean(quats: FloatArray, weights: FloatArray) -> FloatArray:
     s = (ws[..., None] * q).sum(axis=0)
     n = lastaxis.norm(s)[..., None]
     n[n <= 1e-12] = np.nan
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return s / n
+    return np.asarray(s / n)
 
 
 def combine(
@@ -111,7 +109,9 @@ def combine(
     # ``w`` is zero wherever a position is not finite (``have`` implies finite).
     pos = _mean_of_finite(positions, have, w)
     ori = quaternion_mean(orientations, w)
-    confidence = 1.0 - np.prod(1.0 - np.clip(w, 0.0, 1.0), axis=0)
+    # np.minimum/np.maximum: the same values as np.clip at a fraction of its call overhead.
+    # np.multiply.reduce is np.prod without its Python-level wrapper.
+    confidence = 1.0 - np.multiply.reduce(1.0 - np.minimum(np.maximum(w, 0.0), 1.0), axis=0)
     confidence[fallback] = 0.0
     tracked_share = np.where(states == _TRACKED, w, 0.0).sum(axis=0)
     out_states = np.where((tracked_share > 0.5 * total) & ~fallback, _TRACKED, _INFERRED)
@@ -157,7 +157,11 @@ def quaternion_left_matrix(a: FloatArray) -> FloatArray:
 
 
 def fill_missing(
-    positions: FloatArray, memory: FloatArray, weights: FloatArray | None = None
+    positions: FloatArray,
+    memory: FloatArray,
+    weights: FloatArray | None = None,
+    *,
+    measured: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
     """Fill joints no view has from the person's last known skeleton (short drop-outs).
 
@@ -167,11 +171,14 @@ def fill_missing(
     squares over the joints both have, weighted by ``weights`` (P, 25) if given), and the
     missing joints are taken from it. Returns the
     positions and ``(P, 25)`` which joints were filled. A person with fewer than three joints
-    in common keeps its NaN joints."""
-    missing = np.asarray(~lastaxis.all_finite(positions))
+    in common keeps its NaN joints. ``measured``: ``all_finite(positions)`` if the caller
+    has it."""
+    if measured is None:
+        measured = np.asarray(lastaxis.all_finite(positions))
+    missing = ~measured
     if not missing.any():  # the usual tick: nothing to fill, no fit to make
         return positions.copy(), missing
-    both = np.asarray(lastaxis.all_finite(positions) & lastaxis.all_finite(memory))
+    both = np.asarray(measured & lastaxis.all_finite(memory))
     w = both * (1.0 if weights is None else np.where(both, weights, 0.0) + 1e-6 * both)
     total = w.sum(axis=1)
     ok = (both.sum(axis=1) >= 3) & (total > 0)

@@ -52,6 +52,7 @@ from tracking.fusion.facing import (
     feet_direction,
     forward_axis,
     lateral_axis,
+    lateral_axis_of_four,
     rear_score,
     user_rotation,
 )
@@ -96,6 +97,15 @@ _NO_BODIES: Final = (
     np.zeros((0, N_JOINTS, 4)),
     np.zeros((0, N_JOINTS)),
 )
+
+
+def _floats(values: npt.ArrayLike) -> FloatArray:
+    """``values`` as a float array: a float array as it is (the buffer takes float32 into its
+    float64 columns exactly; a copy per column and frame is most of a frame's cost), anything
+    else converted to float64 (raising what numpy raises for what is not numbers)."""
+    if isinstance(values, np.ndarray) and values.dtype.kind == "f":
+        return values
+    return np.asarray(values, dtype=np.float64)
 
 
 def _as_int(value: object) -> int:
@@ -228,10 +238,16 @@ class FusionEngine:
         self.tracker = PersonTracker(n, self.config.association)
         fcfg = self.config.filter or FilterConfig()
         self._filter = ConstantVelocityKalman(p, fcfg)
+        #: Both bone models in one (slots, then the same slots again), so that a tick teaches
+        #: both in one update; ``_bones`` and ``_look`` are views of its halves.
+        self._bone_pair = BoneModel(2 * p, fcfg)
         self._bones = BoneModel(p, fcfg)
         #: Bone lengths as an appearance cue (re-acquisition): learnt from every Tracked fused
         #: joint, whatever its confidence (a body re-appearing at an edge has few confident).
         self._look = BoneModel(p, fcfg)
+        for model, half in ((self._bones, slice(0, p)), (self._look, slice(p, 2 * p))):
+            model.lengths = self._bone_pair.lengths[half]
+            model.count = self._bone_pair.count[half]
         self._slot_pid = np.zeros(p, dtype=np.int64)
         self._flip = np.zeros(p, dtype=np.int64)
         self._torsos = np.full((p, 2, 3), np.nan)
@@ -299,17 +315,20 @@ class FusionEngine:
                 if why is not None:
                     self.issues.report("late_frame", sensor_id, t_ref, f"frame dropped: {why}")
                 return
-            pos = np.asarray(positions, dtype=np.float64).reshape(n, N_JOINTS, 3)
-            st = np.asarray(states, dtype=np.int64).reshape(n, N_JOINTS)
+            pos = _floats(positions).reshape(n, N_JOINTS, 3)
+            st = np.asarray(states)
+            if st.dtype != np.uint8:  # a recording's states are uint8 already: no copy
+                st = st.astype(np.int64)
+            st = st.reshape(n, N_JOINTS)
             ori = (
                 np.full((n, N_JOINTS, 4), np.nan)
                 if orientations is None
-                else np.asarray(orientations, dtype=np.float64).reshape(n, N_JOINTS, 4)
+                else _floats(orientations).reshape(n, N_JOINTS, 4)
             )
             conf = (
                 np.full((n, N_JOINTS), np.nan)
                 if confidence is None
-                else np.asarray(confidence, dtype=np.float64).reshape(n, N_JOINTS)
+                else _floats(confidence).reshape(n, N_JOINTS)
             )
             fn, ts = int(frame_number), int(timestamp_ns)
         except (TypeError, ValueError, OverflowError) as exc:
@@ -330,7 +349,10 @@ class FusionEngine:
                 f"duplicated tracking ids or more than {MAX_BODIES} bodies: extra ones ignored",
             )
             tid, pos, st, ori, conf = tid[keep], pos[keep], st[keep], ori[keep], conf[keep]
-        st8 = np.where((st >= 0) & (st <= 2), st, _BAD_STATE).astype(np.uint8)
+        if st.dtype == np.uint8:
+            st8 = np.where(st <= 2, st, np.uint8(_BAD_STATE))
+        else:
+            st8 = np.where((st >= 0) & (st <= 2), st, _BAD_STATE).astype(np.uint8)
         t_ref = self._reference_time(s, fn, ts)
         why = self.buffer.insert(s, t_ref, tid, pos, st8, ori, conf)
         if why is not None:
@@ -485,17 +507,21 @@ class FusionEngine:
             self._memory[changed] = np.nan
             self._slot_pid = self.tracker.person_id.copy()
             self.tracker.renamed[:] = False
-        act = np.flatnonzero(self.tracker.active)
+        act = self.tracker.active.nonzero()[0]  # np.flatnonzero of a 1-D array, one call
         views = self._views(al, world, slot, act)
         w = weigh(cfg.method, views, self._torsos[act] if act.size > 1 else None, cfg.weights)
         fused = combine(views.world, views.orientations, views.states, w)
         seen = np.asarray(views.present.any(axis=0))  # (A,)
         measured = np.asarray(lastaxis.all_finite(fused.positions))
-        self._memory[act] = np.where(measured[..., None], fused.positions, self._memory[act])
-        self._memory_ns[act] = np.where(measured, t_ns, self._memory_ns[act])
-        fresh = (t_ns - self._memory_ns[act]) <= cfg.fill_s * NS_PER_S
-        memory = np.where(fresh[..., None], self._memory[act], np.nan)
-        positions, filled = fill_missing(fused.positions, memory, fused.confidence)
+        memory = np.where(measured[..., None], fused.positions, self._memory[act])
+        memory_ns = np.where(measured, t_ns, self._memory_ns[act])
+        self._memory[act] = memory
+        self._memory_ns[act] = memory_ns
+        fresh = (t_ns - memory_ns) <= cfg.fill_s * NS_PER_S
+        memory = np.where(fresh[..., None], memory, np.nan)
+        positions, filled = fill_missing(
+            fused.positions, memory, fused.confidence, measured=measured
+        )
         states = np.where(filled, _INFERRED, fused.states).astype(np.uint8)
         if cfg.method == "ours" and cfg.filter is not None and seen.any():
             positions = self._smooth(positions, states, fused.confidence, seen, act, t_ns)
@@ -510,9 +536,7 @@ class FusionEngine:
         # view would otherwise lock its errors in).
         lr = views.world[:, :, _LEFT_RIGHT]
         have = np.asarray(lastaxis.all_finite(lr))
-        consensus = np.full(fused.positions.shape, np.nan)
-        consensus[:, _LEFT_RIGHT] = weighted_mean(lr, have.astype(np.float64))
-        lateral[act] = lateral_axis(consensus)
+        lateral[act] = lateral_axis_of_four(weighted_mean(lr, have.astype(np.float64)))
         self.tracker.update(
             seen_p, centre, lateral, t_ns, self._look.learnt(cfg.association.appearance_frames)
         )
@@ -532,7 +556,7 @@ class FusionEngine:
                 views=views.world[:, a] if cfg.keep_views else None,
                 weights=w[:, a] if cfg.keep_views else None,
             )
-            for a in np.flatnonzero(seen & confirmed)
+            for a in (seen & confirmed).nonzero()[0]
         )
         if self.tracker.overflow:
             self.issues.report(
@@ -566,7 +590,7 @@ class FusionEngine:
         pm = present[..., None]
         cam = np.where(pm[..., None], al.positions[si, b], np.nan)
         wpos = np.where(pm[..., None], world[si, b], np.nan)
-        states = np.where(pm, al.states[si, b], 0).astype(np.uint8)
+        states = np.where(pm, al.states[si, b], np.uint8(0))
         ori = np.matmul(al.orientations[si, b], self._qmat_t)  # q_rot * q, (S, A, 25, 4)
         return Views(
             present=present,
@@ -596,8 +620,12 @@ class FusionEngine:
         p, conf, idx = positions[seen], confidence[seen], act[seen]
         tracked = states[seen] == _TRACKED
         length = bone_lengths(p)  # both bone models learn from the same lengths
-        self._bones.update(p, tracked & (conf > 0.5), idx, length=length)
-        self._look.update(p, tracked, idx, length=length)
+        self._bone_pair.update(
+            None,
+            np.concatenate((tracked & (conf > 0.5), tracked)),
+            np.concatenate((idx, idx + self._bones.lengths.shape[0])),
+            length=np.concatenate((length, length)),
+        )
         smooth = self._filter(p, conf, t_ns, idx)
         out = positions.copy()
         out[seen] = self._bones.enforce(smooth, conf, idx)
@@ -622,7 +650,8 @@ class FusionEngine:
         newest = self.buffer.newest()
         ever = np.array(self._last_fn) >= 0
         silent = ever & (t_ns - newest > self.config.silent_s * NS_PER_S)
-        for s in np.flatnonzero(silent & ~self._silent):
+        newly = silent & ~self._silent
+        for s in np.flatnonzero(newly) if newly.any() else ():
             self.issues.report(
                 "sensor_silent",
                 self.sensor_ids[s],
