@@ -151,15 +151,6 @@ class JointWeightConfig:
         limbs are reliable up to 30 deg). Halved from (0.5, 1, 1, 0.8) on the simulator
         (workshop-6 seeds 2-4, see ``docs/fusion.md``): a side view's error grows less than
         those factors said, and discounting it threw information away.
-    view_bias_gain
-        Per group: the view-dependent systematic error of the SDK's joint estimate (the paper,
-        5.3: "more than 20 mm, depending on the angle of the user"), as a variance term
-        ``1 + k sin^2 phi`` the weight is divided by. It is no noise that averaging views
-        removes: every sensor that sees the worker from the same side makes the same error, so
-        a joint angle (trunk flexion seen edge-on, the neck's short Neck-Head lever) takes a
-        side view's bias whole into the fused skeleton. Chosen on the sheets
-        (``ergotrack bench sheets``) and the static test on development seeds under both of the
-        simulator's error models, checked against ``bench fusion``'s MPJPE (``docs/fusion.md``).
     rear_factor
         Per group: weight of an (un-mirrored) rear view relative to a front view. The paper
         drops rear views; once un-mirrored, the visible joints of a rear view are nearly as
@@ -188,7 +179,6 @@ class JointWeightConfig:
 
     distance_gain: float = 0.25
     side_gain: tuple[float, float, float, float] = (0.25, 0.5, 0.5, 0.4)
-    view_bias_gain: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     rear_factor: tuple[float, float, float, float] = (0.9, 0.5, 0.4, 0.7)
     inferred: float = 0.08
     edge_margin_rad: float = float(np.radians(10.0))
@@ -223,10 +213,8 @@ def joint_weights(
     d = lastaxis.norm(p_cam)
     w = 1.0 / (1.0 + config.distance_gain * (d - BEST_DISTANCE_M) ** 2) ** 2
     out_of_range = (d < RANGE_M[0]) | (d > RANGE_M[1])
-    sin_phi = np.sin(phi)[..., None]
-    side = np.abs(sin_phi)
+    side = np.abs(np.sin(phi))[..., None]
     w = w / (1.0 + np.asarray(config.side_gain)[GROUP] * side) ** 2
-    w = w / (1.0 + np.asarray(config.view_bias_gain)[GROUP] * sin_phi**2)
     w = np.where(rear[..., None], w * np.asarray(config.rear_factor)[GROUP], w)
     state_w = np.array([0.0, config.inferred, 1.0])[np.minimum(states, 2)]
     w = w * state_w * confidence
