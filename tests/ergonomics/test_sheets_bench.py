@@ -151,6 +151,41 @@ def test_held_scenario_holds_each_posture_still() -> None:
     assert 25.0 < float(np.median(a.trunk_flexion_deg)) < 45.0
 
 
+def test_static_fused_skeleton_is_the_workers_own_and_its_neck_offset_is_every_views() -> None:
+    """The static test's worst development seed (8, view-bias: fused RULA 0.62, the faced
+    camera 0.97) is no fusion failure: in every held posture the fused skeleton lies nearer
+    the truth than the faced camera (the rear views un-mirrored, the worker associated), and
+    the neck flexion the fused skeleton reads below the truth, which puts the edge postures'
+    head (5 deg measured) at RULA's extension edge, is the worker's own offset: the faced camera,
+    which sees no view-dependent error, reads it too."""
+    from ergonomics.angles.body import compute_angles
+
+    names = ["upper arm 45° below (37°)", "elbow 100° below (92°)", "trunk 20° above (28°)"]
+    postures = {n: st.static_postures()[n] for n in names}
+    scenario = st.held_scenario(postures, "view-bias")
+    sk = sb.skeletons(scenario, scenario.seconds, 8, single_sensor=st.FACING_SENSOR)
+    ts, person = sk.timestamp_ns, scenario.workers[0].person_id
+    t_s = ts / 1e9
+    dur = st.ENTER_S + st.HOLD_S + st.ENTER_S
+    neck = {
+        src: np.asarray(compute_angles(clean_series(ts, *pos)).neck_flexion_deg)
+        for src, pos in (
+            ("truth", (sk.truth[person],)),
+            ("fused", sk.fused[person]),
+            ("one", sk.single[person]),
+        )
+    }
+    for k in range(len(names)):
+        t0 = k * dur + st.ENTER_S + st.MARGIN_S
+        held = (t_s >= t0) & (t_s < t0 + st.HOLD_S - 2 * st.MARGIN_S)
+        truth = sk.truth[person][held]
+        fused_mm = np.nanmean(np.linalg.norm(sk.fused[person][0][held] - truth, axis=-1)) * 1e3
+        one_mm = np.nanmean(np.linalg.norm(sk.single[person][0][held] - truth, axis=-1)) * 1e3
+        assert fused_mm < 25.0 and fused_mm < one_mm, (names[k], fused_mm, one_mm)
+        off = {src: float(np.nanmedian(v[held] - neck["truth"][held])) for src, v in neck.items()}
+        assert off["fused"] < -2.0 and off["one"] < -2.0, (names[k], off)
+
+
 def test_cli_refuses_evaluation_seeds_as_development_seeds() -> None:
     result = runner.invoke(app, ["sheets", "--dev-seeds", "9001"])
     assert result.exit_code == 2
