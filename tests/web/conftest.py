@@ -69,6 +69,16 @@ def login(app: FastAPI, username: str) -> TestClient:
 
 
 @pytest.fixture
+def server(app: FastAPI) -> Iterator[str]:
+    """``app`` served by uvicorn on a free loopback port (:func:`tests.web.browser.served`);
+    its URL."""
+    from tests.web.browser import served  # it needs Playwright, which only browser tests use
+
+    with served(app) as url:
+        yield url
+
+
+@pytest.fixture
 def anonymous(app: FastAPI) -> TestClient:
     return TestClient(app, follow_redirects=False)
 

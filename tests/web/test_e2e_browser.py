@@ -11,41 +11,18 @@ from __future__ import annotations
 
 import re
 import subprocess
-import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import httpx
 import pytest
 from fastapi import FastAPI
-from playwright import sync_api
 
-from tests.conftest import system_part, system_tool
-from tests.waiting import PATIENCE_S, REQUEST_S
-from tests.web.conftest import PASSWORD, add_user, login
+from tests.conftest import system_tool
+from tests.web.browser import fusion_app, need_chromium, served, signed_in, wait_for
+from tests.web.conftest import add_user, login
 from tests.web.test_analysis import imported
 from tests.web.test_live import fusion_url, scene  # noqa: F401 (fixtures)
-from tracking.services.server import BackgroundServer
-from web.app import create_app
-from web.rig.link import HttpFusionLink
 from web.sessions import playback
-from web.settings import Settings
-
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-
-
-def need_chromium() -> None:
-    """Skip without Debian's Chromium, or fail under CI (:func:`tests.conftest.system_part`)."""
-    system_part(f"Debian's Chromium ({CHROMIUM}, Debian package chromium)", CHROMIUM.exists())
 
 
 @pytest.fixture(autouse=True)
@@ -53,39 +30,6 @@ def _browser_and_poppler() -> None:
     need_chromium()
     system_tool("pdftotext", "poppler-utils")
     system_tool("pdftoppm", "poppler-utils")
-
-
-@pytest.fixture
-def server(app: FastAPI) -> Iterator[str]:
-    """The app served by uvicorn on a free loopback port, in a thread."""
-    with BackgroundServer(app) as srv:
-        url = srv.url.rstrip("/")
-        assert httpx.get(f"{url}/api/health", timeout=REQUEST_S).json() == {"ok": True}
-        yield url
-
-
-def patient(page: Any) -> Any:
-    """``page`` with Playwright's action and navigation timeouts at :data:`PATIENCE_S` (its
-    30 s default is a guess a loaded machine can exceed)."""
-    page.set_default_timeout(PATIENCE_S * 1000)
-    page.set_default_navigation_timeout(PATIENCE_S * 1000)
-    return page
-
-
-def wait_for(page: Any, condition: Any, what: str, seconds: float = PATIENCE_S) -> None:
-    """Poll ``condition()`` (wait_for_function needs eval, which the CSP forbids)."""
-    until = time.monotonic() + seconds
-    while not condition():
-        assert time.monotonic() < until, what
-        page.wait_for_timeout(100)
-
-
-def sign_in(page: Any, username: str, password: str, then: Any) -> None:
-    """Fill in the login form the page shows and wait for ``then`` (a URL or pattern)."""
-    page.fill("#f-username", username)
-    page.fill("#f-password", password)
-    page.click("button[type=submit]")
-    page.wait_for_url(then)
 
 
 def check_playback(page: Any) -> None:
@@ -118,77 +62,68 @@ def check_playback(page: Any) -> None:
 
 def test_workshop_flow(app: FastAPI, server: str, sim_recording_file: Path, tmp_path: Path) -> None:
     add_user(app, "eva")
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        try:
-            page = patient(browser.new_context(accept_downloads=True).new_page())
-            page.goto(f"{server}/stations")
-            assert "/login" in page.url
-            sign_in(page, "eva", PASSWORD, f"{server}/stations")
+    with signed_in(server, "/stations", "eva", downloads=True) as page:
+        page.goto(f"{server}/stations/new")
+        page.fill("#f-plant", "Leipzig")
+        page.fill("#f-line", "FA2")
+        page.fill("#f-name", "Battery assembly")
+        page.fill("#f-cycle_time_s", "-5")
+        page.fill("[name=tasks-0-name]", "lift battery")
+        page.fill("[name=tasks-0-load_kg]", "14")
+        page.fill("#f-target_points", "antenna-mount 0.4 2.1 0.3")
+        page.click("text=Save")
+        assert 'must be more than 0; got "-5"' in page.inner_text("main")  # beside its field
+        page.fill("#f-cycle_time_s", "72")
+        page.click("text=Save")
+        page.wait_for_url(re.compile(r"/stations/\d+$"))
+        assert "lift battery" in page.inner_text("main")
 
-            page.goto(f"{server}/stations/new")
-            page.fill("#f-plant", "Leipzig")
-            page.fill("#f-line", "FA2")
-            page.fill("#f-name", "Battery assembly")
-            page.fill("#f-cycle_time_s", "-5")
-            page.fill("[name=tasks-0-name]", "lift battery")
-            page.fill("[name=tasks-0-load_kg]", "14")
-            page.fill("#f-target_points", "antenna-mount 0.4 2.1 0.3")
-            page.click("text=Save")
-            assert 'must be more than 0; got "-5"' in page.inner_text("main")  # beside its field
-            page.fill("#f-cycle_time_s", "72")
-            page.click("text=Save")
-            page.wait_for_url(re.compile(r"/stations/\d+$"))
-            assert "lift battery" in page.inner_text("main")
+        page.goto(f"{server}/workers/new")
+        page.fill("#f-code", "W-042")
+        page.fill("#f-stature_mm", "1650")
+        page.fill("#f-mass_kg", "64")
+        page.select_option("#f-sex", "female")
+        page.click("text=Save")
+        page.wait_for_url(re.compile(r"/workers/\d+$"))
+        assert "W-042" in page.inner_text("h1")
 
-            page.goto(f"{server}/workers/new")
-            page.fill("#f-code", "W-042")
-            page.fill("#f-stature_mm", "1650")
-            page.fill("#f-mass_kg", "64")
-            page.select_option("#f-sex", "female")
-            page.click("text=Save")
-            page.wait_for_url(re.compile(r"/workers/\d+$"))
-            assert "W-042" in page.inner_text("h1")
+        page.goto(f"{server}/sessions/new")
+        page.select_option("#f-station_id", label="Leipzig / FA2 / Battery assembly")
+        page.select_option("#f-worker_id", label="W-042")
+        page.set_input_files("#f-file", str(sim_recording_file))
+        page.click("main button[type=submit]")
+        page.wait_for_url(re.compile(r"/sessions/\d+$"))
+        main = page.inner_text("main")
+        assert "fused from kinect-1, kinect-2" in main and "Critical postures" in main
+        assert page.locator("svg[aria-label^='Joint angles']").count() == 1
+        # Each method's score on its own scale, its action levels shaded and labelled.
+        for method, top in (("RULA", "AL 4"), ("REBA", "very high"), ("OWAS", "AC 4")):
+            plot = page.locator(f"svg[aria-label^='{method} '][data-time-axis]")
+            assert plot.count() == 1, method
+            assert plot.locator(f"g.level[data-level^='{top}']").is_visible(), method
+        # One time axis: every timeline plot of the session spans the same seconds.
+        spans = {
+            (svg.get_attribute("data-x0"), svg.get_attribute("data-x1"))
+            for svg in page.locator("svg[data-time-axis]").all()
+        }
+        assert len(spans) == 1, spans
+        assert page.locator("svg.skeleton").count() >= 2  # key frames: critical + reach
+        check_playback(page)
 
-            page.goto(f"{server}/sessions/new")
-            page.select_option("#f-station_id", label="Leipzig / FA2 / Battery assembly")
-            page.select_option("#f-worker_id", label="W-042")
-            page.set_input_files("#f-file", str(sim_recording_file))
-            page.click("main button[type=submit]")
-            page.wait_for_url(re.compile(r"/sessions/\d+$"))
-            main = page.inner_text("main")
-            assert "fused from kinect-1, kinect-2" in main and "Critical postures" in main
-            assert page.locator("svg[aria-label^='Joint angles']").count() == 1
-            # Each method's score on its own scale, its action levels shaded and labelled.
-            for method, top in (("RULA", "AL 4"), ("REBA", "very high"), ("OWAS", "AC 4")):
-                plot = page.locator(f"svg[aria-label^='{method} '][data-time-axis]")
-                assert plot.count() == 1, method
-                assert plot.locator(f"g.level[data-level^='{top}']").is_visible(), method
-            # One time axis: every timeline plot of the session spans the same seconds.
-            spans = {
-                (svg.get_attribute("data-x0"), svg.get_attribute("data-x1"))
-                for svg in page.locator("svg[data-time-axis]").all()
-            }
-            assert len(spans) == 1, spans
-            assert page.locator("svg.skeleton").count() >= 2  # key frames: critical + reach
-            check_playback(page)
-
-            page.click("text=New assessment sheet")
-            page.wait_for_url(re.compile(r"/assessments/\d+$"))
-            assert "W-042" in page.inner_text("h1")
-            rula = page.locator("tr", has_text="RULA grand score")
-            rula_value = rula.locator("input").input_value()
-            assert rula_value.isdigit() and 1 <= int(rula_value) <= 7
-            assert "derived" in rula.inner_text()
-            reach = page.locator("tr", has_text="Target points reached")
-            assert reach.locator("input").input_value() == "1 of 1"
-            assert "antenna-mount: reached" in reach.inner_text()
-            with page.expect_download() as download:
-                page.click("text=Download PDF")
-            pdf = tmp_path / "sheet.pdf"
-            download.value.save_as(pdf)
-        finally:
-            browser.close()
+        page.click("text=New assessment sheet")
+        page.wait_for_url(re.compile(r"/assessments/\d+$"))
+        assert "W-042" in page.inner_text("h1")
+        rula = page.locator("tr", has_text="RULA grand score")
+        rula_value = rula.locator("input").input_value()
+        assert rula_value.isdigit() and 1 <= int(rula_value) <= 7
+        assert "derived" in rula.inner_text()
+        reach = page.locator("tr", has_text="Target points reached")
+        assert reach.locator("input").input_value() == "1 of 1"
+        assert "antenna-mount: reached" in reach.inner_text()
+        with page.expect_download() as download:
+            page.click("text=Download PDF")
+        pdf = tmp_path / "sheet.pdf"
+        download.value.save_as(pdf)
 
     text = subprocess.run(
         ["pdftotext", "-layout", str(pdf), "-"], capture_output=True, text=True, check=True
@@ -210,42 +145,28 @@ def test_live_view_draws_the_fused_person(
     fusion_url: str,  # noqa: F811 (the fixture from test_live)
 ) -> None:
     """/live in the browser: events arrive over SSE and the person's scores are listed."""
-    link = HttpFusionLink(fusion_url, timeout_s=REQUEST_S)
-    app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
-    add_user(app, "eva")
-    srv = BackgroundServer(app).start()
-    url = srv.url.rstrip("/")
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-            try:
-                page = patient(browser.new_page())
-                page.goto(f"{url}/live")
-                sign_in(page, "eva", PASSWORD, f"{url}/live")
-                wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "5 live frames")
-                page.wait_for_selector("#live-scores tr[data-person]")
-                row = page.locator("#live-scores tr[data-person]").first.inner_text()
-                assert re.search(r"\d", row), row
+    with fusion_app(tmp_path / "data", fusion_url) as app:
+        add_user(app, "eva")
+        with served(app) as url, signed_in(url, "/live", "eva") as page:
+            wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "5 live frames")
+            page.wait_for_selector("#live-scores tr[data-person]")
+            row = page.locator("#live-scores tr[data-person]").first.inner_text()
+            assert re.search(r"\d", row), row
 
-                def drawn() -> int:
-                    """Dark blue pixels on the top view: the first person's bones."""
-                    return int(
-                        page.evaluate(
-                            "(() => { const c = document.getElementById('top-view');"
-                            " const d = c.getContext('2d').getImageData(0, 0, c.width, c.height)"
-                            ".data; let n = 0; for (let i = 0; i < d.length; i += 4)"
-                            " if (d[i + 3] && d[i] < 80 && d[i + 2] > 60) n++; return n; })()"
-                        )
+            def drawn() -> int:
+                """Dark blue pixels on the top view: the first person's bones."""
+                return int(
+                    page.evaluate(
+                        "(() => { const c = document.getElementById('top-view');"
+                        " const d = c.getContext('2d').getImageData(0, 0, c.width, c.height)"
+                        ".data; let n = 0; for (let i = 0; i < d.length; i += 4)"
+                        " if (d[i + 3] && d[i] < 80 && d[i + 2] > 60) n++; return n; })()"
                     )
+                )
 
-                # A frame without a person may arrive between two checks (the person can
-                # leave every view for a moment): wait for a frame that draws one.
-                wait_for(page, lambda: drawn() > 20, "the fused person drawn on the top view")
-            finally:
-                browser.close()
-    finally:
-        srv.stop()
-        link.close()
+            # A frame without a person may arrive between two checks (the person can
+            # leave every view for a moment): wait for a frame that draws one.
+            wait_for(page, lambda: drawn() > 20, "the fused person drawn on the top view")
 
 
 def test_a_long_session_plays_at_full_rate_from_windows(
@@ -258,37 +179,29 @@ def test_a_long_session_plays_at_full_rate_from_windows(
     monkeypatch.setattr(playback, "MAX_FRAMES", 120)
     add_user(app, "eva")
     row = imported(login(app, "eva"), sim_recording_file)
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        try:
-            page = patient(browser.new_context().new_page())
-            page.goto(f"{server}/sessions/{row['id']}")
-            assert "/login" in page.url
-            sign_in(page, "eva", PASSWORD, f"{server}/sessions/{row['id']}")
-            player = page.locator("#playback")
-            wait_for(page, lambda: player.get_attribute("data-state") == "paused", "overview")
-            status = page.inner_text("#pb-status")
-            assert re.search(r"at their full rate in windows of \d+ s", status), status
-            wait_for(page, lambda: player.get_attribute("data-rate") == "full", "window 0")
-            page.click("#pb-play")
-            seen: set[str | None] = set()
+    with signed_in(server, f"/sessions/{row['id']}", "eva") as page:
+        player = page.locator("#playback")
+        wait_for(page, lambda: player.get_attribute("data-state") == "paused", "overview")
+        status = page.inner_text("#pb-status")
+        assert re.search(r"at their full rate in windows of \d+ s", status), status
+        wait_for(page, lambda: player.get_attribute("data-rate") == "full", "window 0")
+        page.click("#pb-play")
+        seen: set[str | None] = set()
 
-            def past_first_window() -> bool:
-                seen.add(player.get_attribute("data-rate"))
-                return float(player.get_attribute("data-time") or 0) > 4.0
+        def past_first_window() -> bool:
+            seen.add(player.get_attribute("data-rate"))
+            return float(player.get_attribute("data-time") or 0) > 4.0
 
-            wait_for(page, past_first_window, "playback passes the first window")
-            page.click("#pb-play")  # pause
-            assert seen == {"full"}  # the next window was there before the cursor got to it
-            rows = page.locator("table.critical tr[data-t]")
-            if rows.count():
-                row_el = rows.last
-                row_el.click()
-                t = float(row_el.get_attribute("data-t") or 0)
-                wait_for(
-                    page,
-                    lambda: abs(float(player.get_attribute("data-time") or -1) - t) < 0.05,
-                    "the jump lands on the key frame",
-                )
-        finally:
-            browser.close()
+        wait_for(page, past_first_window, "playback passes the first window")
+        page.click("#pb-play")  # pause
+        assert seen == {"full"}  # the next window was there before the cursor got to it
+        rows = page.locator("table.critical tr[data-t]")
+        if rows.count():
+            row_el = rows.last
+            row_el.click()
+            t = float(row_el.get_attribute("data-t") or 0)
+            wait_for(
+                page,
+                lambda: abs(float(player.get_attribute("data-time") or -1) - t) < 0.05,
+                "the jump lands on the key frame",
+            )

@@ -17,15 +17,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import httpx
 import pytest
 
 from tests.conftest import system_tool
+from tests.web.browser import need_chromium, served, signed_in
 from tests.web.conftest import simulate_workshop
-from tests.web.test_e2e_browser import CHROMIUM, CHROMIUM_ARGS, need_chromium, sign_in, sync_api
 from tracking.cli.demo_web import DEMO_USER, seed_and_login
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics
-from tracking.services.server import BackgroundServer
 from web.app import create_app
 from web.i18n.catalog import translations
 
@@ -71,9 +69,7 @@ def demo(tmp_path: Path) -> Iterator[tuple[str, str, dict[str, Any]]]:
     settings, seeded, password = seed_and_login(
         tmp_path, {"Roof antenna": rec, "Screwing": rec}, None, "", extrinsics.to_dict()
     )
-    with BackgroundServer(create_app(settings)) as srv:
-        url = srv.url.rstrip("/")
-        assert httpx.get(f"{url}/api/health").json() == {"ok": True}
+    with served(create_app(settings)) as url:
         yield url, password, seeded
 
 
@@ -159,103 +155,98 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
 ) -> None:
     url, password, seeded = demo
     _ = translations(language).gettext
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_context(accept_downloads=True).new_page()
-            page.goto(f"{url}/sessions/{seeded['sessions']['Roof antenna']}")
-            sign_in(page, DEMO_USER, password, re.compile(r"/sessions/\d+$"))
-            page.select_option("#language-choice", language)
-            page.click("#language-set")
-            page.wait_for_url(re.compile(r"/sessions/\d+$"))
-            assert page.get_attribute("html", "lang") == language
-            assert page.inner_text("header a[href='/stations']") == _("Stations")
-            # The series keep their colours on the page (no grey override of the legend).
-            colour = page.evaluate(
-                "getComputedStyle(document.querySelector('svg.plot g.legend-item text')).fill"
-            )
-            assert colour == "rgb(0, 114, 178)", colour
-            check_plots(page, _)
-            page.click(f"text={_('New assessment sheet')}")
-            page.wait_for_url(re.compile(r"/assessments/\d+$"))
-            sheet_url = page.url
-            main = page.inner_text("main")
-            for item in LAYOUT:
-                assert _(item) in main, _(item)
-            if language == "de":
-                assert "A1 Oberarmhaltung" in main and "EAWS-Ampel" in main
-                assert "Upper arm position" not in main
-            assert row(page, "rula.upper_arm").locator(".provenance.measured").count() == 1
-            assert row(page, "rula.wrist").locator(".provenance.default").count() == 1
-            assert row(page, "rula.action_level").locator("td.level").count() == 1
-            rula = row(page, "rula.score")
-            rula_value = rula.locator("input").input_value()
-            rula_note = rula.locator("td").last.inner_text()
-            assert _("derived") in rula_note
-            assert ("Spitze bei" if language == "de" else "peak at") in rula_note, rula_note
+    with signed_in(
+        url, f"/sessions/{seeded['sessions']['Roof antenna']}", DEMO_USER, password, downloads=True
+    ) as page:
+        page.select_option("#language-choice", language)
+        page.click("#language-set")
+        page.wait_for_url(re.compile(r"/sessions/\d+$"))
+        assert page.get_attribute("html", "lang") == language
+        assert page.inner_text("header a[href='/stations']") == _("Stations")
+        # The series keep their colours on the page (no grey override of the legend).
+        colour = page.evaluate(
+            "getComputedStyle(document.querySelector('svg.plot g.legend-item text')).fill"
+        )
+        assert colour == "rgb(0, 114, 178)", colour
+        check_plots(page, _)
+        page.click(f"text={_('New assessment sheet')}")
+        page.wait_for_url(re.compile(r"/assessments/\d+$"))
+        sheet_url = page.url
+        main = page.inner_text("main")
+        for item in LAYOUT:
+            assert _(item) in main, _(item)
+        if language == "de":
+            assert "A1 Oberarmhaltung" in main and "EAWS-Ampel" in main
+            assert "Upper arm position" not in main
+        assert row(page, "rula.upper_arm").locator(".provenance.measured").count() == 1
+        assert row(page, "rula.wrist").locator(".provenance.default").count() == 1
+        assert row(page, "rula.action_level").locator("td.level").count() == 1
+        rula = row(page, "rula.score")
+        rula_value = rula.locator("input").input_value()
+        rula_note = rula.locator("td").last.inner_text()
+        assert _("derived") in rula_note
+        assert ("Spitze bei" if language == "de" else "peak at") in rula_note, rula_note
 
-            # Nonsense is refused beside its field, and nothing is saved.
-            page.fill("#field-reba\\.score", "-3")
-            page.fill("#field-eaws\\.total_points", "abc")
-            page.click("#save-draft")
-            rule = _("a whole number from %(lo)s to %(hi)s") % {"lo": "1", "hi": "15"}
-            out = _("%(value)s is out of range; expected %(rule)s") % {
-                "value": '"-3"',
-                "rule": rule,
-            }
-            assert out in row(page, "reba.score").inner_text()
-            nan = _("%(value)s is not a number") % {"value": '"abc"'}
-            assert nan in row(page, "eaws.total_points").inner_text()
-            page.goto(sheet_url)
-            assert _("derived") in row(page, "reba.score").inner_text()
+        # Nonsense is refused beside its field, and nothing is saved.
+        page.fill("#field-reba\\.score", "-3")
+        page.fill("#field-eaws\\.total_points", "abc")
+        page.click("#save-draft")
+        rule = _("a whole number from %(lo)s to %(hi)s") % {"lo": "1", "hi": "15"}
+        out = _("%(value)s is out of range; expected %(rule)s") % {
+            "value": '"-3"',
+            "rule": rule,
+        }
+        assert out in row(page, "reba.score").inner_text()
+        nan = _("%(value)s is not a number") % {"value": '"abc"'}
+        assert nan in row(page, "eaws.total_points").inner_text()
+        page.goto(sheet_url)
+        assert _("derived") in row(page, "reba.score").inner_text()
 
-            # A saved draft: the changed field is entered (decimal comma), the others keep theirs.
-            page.fill("#field-niosh\\.rwl_kg", "11,5")
-            page.select_option("#field-expert\\.rating", "yellow")
-            page.click("#save-draft")
-            page.wait_for_url(sheet_url)
-            rwl = row(page, "niosh.rwl_kg")
-            assert rwl.locator("input").input_value() == ("11,5" if language == "de" else "11.5")
-            by = _("entered by %(name)s") % {"name": "Demo ergonomics expert"}
-            assert by in rwl.inner_text(), rwl.inner_text()
-            assert rula.locator("input").input_value() == rula_value
-            assert rula.locator("td").last.inner_text() == rula_note  # untouched: as it was
+        # A saved draft: the changed field is entered (decimal comma), the others keep theirs.
+        page.fill("#field-niosh\\.rwl_kg", "11,5")
+        page.select_option("#field-expert\\.rating", "yellow")
+        page.click("#save-draft")
+        page.wait_for_url(sheet_url)
+        rwl = row(page, "niosh.rwl_kg")
+        assert rwl.locator("input").input_value() == ("11,5" if language == "de" else "11.5")
+        by = _("entered by %(name)s") % {"name": "Demo ergonomics expert"}
+        assert by in rwl.inner_text(), rwl.inner_text()
+        assert rula.locator("input").input_value() == rula_value
+        assert rula.locator("td").last.inner_text() == rula_note  # untouched: as it was
 
-            text = pdf_text(page, tmp_path, "draft.pdf")
-            for item in LAYOUT:
-                assert flat(_(item)) in flat(text), _(item)
-            # The score plots in the PDF: each method's own levels, in the chosen language.
-            for band in ("AL 4 change immediately", "very high", "AC 4 action immediately"):
-                assert _(band) in text, _(band)
-            assert _("RULA grand score per frame, with its action levels") in flat(text)
-            assert _("DRAFT: not signed off.") in text
+        text = pdf_text(page, tmp_path, "draft.pdf")
+        for item in LAYOUT:
+            assert flat(_(item)) in flat(text), _(item)
+        # The score plots in the PDF: each method's own levels, in the chosen language.
+        for band in ("AL 4 change immediately", "very high", "AC 4 action immediately"):
+            assert _(band) in text, _(band)
+        assert _("RULA grand score per frame, with its action levels") in flat(text)
+        assert _("DRAFT: not signed off.") in text
 
-            # Sign off with the visible button.
-            page.click("#sign-off")
-            page.wait_for_url(sheet_url)
-            assert page.inner_text(".status-final") == _("final")
-            signed_by = _("Signed off by %(name)s on %(date)s").split(" %")[0]
-            assert signed_by in page.inner_text("main")
-            final_main = page.inner_text("main")
-            signed = pdf_text(page, tmp_path, "final.pdf")
-            head = r"\s+".join(_(w) for w in ("Name", "Role", "Date", "Signature"))
-            assert re.search(head, signed), signed[-1500:]
-            signer = rf"Demo ergonomics expert\s+{_('admin')}\s+\d{{4}}-\d\d-\d\d"
-            assert re.search(signer, signed), signed[-1500:]
-            assert flat(_("Ergonomic assessment")) in flat(signed)
+        # Sign off with the visible button.
+        page.click("#sign-off")
+        page.wait_for_url(sheet_url)
+        assert page.inner_text(".status-final") == _("final")
+        signed_by = _("Signed off by %(name)s on %(date)s").split(" %")[0]
+        assert signed_by in page.inner_text("main")
+        final_main = page.inner_text("main")
+        signed = pdf_text(page, tmp_path, "final.pdf")
+        head = r"\s+".join(_(w) for w in ("Name", "Role", "Date", "Signature"))
+        assert re.search(head, signed), signed[-1500:]
+        signer = rf"Demo ergonomics expert\s+{_('admin')}\s+\d{{4}}-\d\d-\d\d"
+        assert re.search(signer, signed), signed[-1500:]
+        assert flat(_("Ergonomic assessment")) in flat(signed)
 
-            # A station edit afterwards changes nothing on the final sheet.
-            page.goto(f"{url}/stations/{seeded['stations']['Roof antenna']}/edit")
-            page.fill("#f-name", "Roof antenna (rebuilt)")
-            page.click("main form button[type=submit]")
-            page.wait_for_url(re.compile(r"/stations/\d+$"))
-            assert "Roof antenna (rebuilt)" in page.inner_text("h1")
-            page.goto(sheet_url)
-            assert page.inner_text("main") == final_main
-            after = pdf_text(page, tmp_path, "after.pdf")
-            assert "rebuilt" not in after and "Roof antenna" in after
+        # A station edit afterwards changes nothing on the final sheet.
+        page.goto(f"{url}/stations/{seeded['stations']['Roof antenna']}/edit")
+        page.fill("#f-name", "Roof antenna (rebuilt)")
+        page.click("main form button[type=submit]")
+        page.wait_for_url(re.compile(r"/stations/\d+$"))
+        assert "Roof antenna (rebuilt)" in page.inner_text("h1")
+        page.goto(sheet_url)
+        assert page.inner_text("main") == final_main
+        after = pdf_text(page, tmp_path, "after.pdf")
+        assert "rebuilt" not in after and "Roof antenna" in after
 
-            check_lift_fields(page, url, seeded["stations"]["Battery assembly"], _)
-            check_compare(page, url, seeded["sessions"], _)
-        finally:
-            browser.close()
+        check_lift_fields(page, url, seeded["stations"]["Battery assembly"], _)
+        check_compare(page, url, seeded["sessions"], _)

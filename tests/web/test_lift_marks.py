@@ -12,17 +12,8 @@ import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
-from tests.web.conftest import PASSWORD, STATION, WORKER, add_user, login
-from tests.web.test_e2e_browser import (
-    CHROMIUM,
-    CHROMIUM_ARGS,
-    need_chromium,
-    patient,
-    server,  # noqa: F401 (fixture)
-    sign_in,
-    sync_api,
-    wait_for,
-)
+from tests.web.browser import need_chromium, signed_in, wait_for
+from tests.web.conftest import STATION, WORKER, add_user, login
 from tests.web.test_sessions_assessments import upload
 from web.assessments.sheet import analysis_fields
 from web.auth.models import Role
@@ -104,7 +95,7 @@ def test_bad_lift_marks_are_refused_in_words_and_nothing_is_saved(
 
 def test_a_lift_marked_on_the_playback_timeline_is_rated_and_shown_as_entered(
     app: FastAPI,
-    server: str,  # noqa: F811
+    server: str,
     sim_recording_file: Path,
 ) -> None:
     need_chromium()
@@ -115,34 +106,25 @@ def test_a_lift_marked_on_the_playback_timeline_is_rated_and_shown_as_entered(
     # the simulated worker lowers the hands from overhead: a lift the trajectory shows, which
     # the expert's marks replace
     assert niosh_lift(eva, sid)["note"] == "detected from the hand trajectory"
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        try:
-            page = patient(browser.new_context().new_page())
-            page.goto(f"{server}/sessions/{sid}")
-            sign_in(page, "eva", PASSWORD, f"{server}/sessions/{sid}")
-            player = page.locator("#playback")
-            wait_for(page, lambda: player.get_attribute("data-state") == "paused", "skeleton")
-            page.click("#lift-marks summary")
-            lift = page.locator("tr[data-lift-row='battery module']")
-            page.fill("#pb-scrub", "1.5")  # the cursor at the origin
-            lift.locator("button[data-mark-from='origin']").click()
-            page.fill("#pb-scrub", "3.2")  # and at the destination
-            lift.locator("button[data-mark-from='destination']").click()
-            origin = float(lift.locator("input[name$='-origin_s']").input_value())
-            destination = float(lift.locator("input[name$='-destination_s']").input_value())
-            # the cursor's frame times (the last frame at or before the scrubber's time)
-            assert origin == pytest.approx(1.5, abs=0.1) and destination == pytest.approx(
-                3.2, abs=0.1
-            )
-            with page.expect_navigation():
-                page.click("#save-lift-marks")
-            assert page.url == f"{server}/sessions/{sid}", page.url  # saved, no error
-            page.click("#lift-marks summary")
-            marked = page.locator("tr[data-lift-row='battery module']")
-            assert "by eva" in marked.inner_text(), marked.inner_text()
-        finally:
-            browser.close()
+    with signed_in(server, f"/sessions/{sid}", "eva") as page:
+        player = page.locator("#playback")
+        wait_for(page, lambda: player.get_attribute("data-state") == "paused", "skeleton")
+        page.click("#lift-marks summary")
+        lift = page.locator("tr[data-lift-row='battery module']")
+        page.fill("#pb-scrub", "1.5")  # the cursor at the origin
+        lift.locator("button[data-mark-from='origin']").click()
+        page.fill("#pb-scrub", "3.2")  # and at the destination
+        lift.locator("button[data-mark-from='destination']").click()
+        origin = float(lift.locator("input[name$='-origin_s']").input_value())
+        destination = float(lift.locator("input[name$='-destination_s']").input_value())
+        # the cursor's frame times (the last frame at or before the scrubber's time)
+        assert origin == pytest.approx(1.5, abs=0.1) and destination == pytest.approx(3.2, abs=0.1)
+        with page.expect_navigation():
+            page.click("#save-lift-marks")
+        assert page.url == f"{server}/sessions/{sid}", page.url  # saved, no error
+        page.click("#lift-marks summary")
+        marked = page.locator("tr[data-lift-row='battery module']")
+        assert "by eva" in marked.inner_text(), marked.inner_text()
     stored = eva.get(f"/api/sessions/{sid}").json()["lift_marks"]
     assert [(m["task"], m["by"]) for m in stored] == [("battery module", "eva")]
     assert stored[0]["origin_s"] == origin and stored[0]["destination_s"] == destination

@@ -14,22 +14,11 @@ from fastapi import FastAPI, Request
 from fastapi.responses import Response
 
 from tests.waiting import REQUEST_S, eventually
-from tests.web.conftest import PASSWORD, STATION, WORKER, add_user, login
-from tests.web.test_e2e_browser import (
-    CHROMIUM,
-    CHROMIUM_ARGS,
-    need_chromium,
-    patient,
-    sign_in,
-    sync_api,
-    wait_for,
-)
+from tests.web.browser import fusion_app, need_chromium, served, signed_in, wait_for
+from tests.web.conftest import STATION, WORKER, add_user, login
 from tests.web.test_live import fusion_url, scene  # noqa: F401 (fixtures)
 from tracking.services.server import BackgroundServer
-from web.app import create_app
 from web.auth.models import Role
-from web.rig.link import HttpFusionLink
-from web.settings import Settings
 
 
 @pytest.fixture(autouse=True)
@@ -80,36 +69,25 @@ def test_the_live_view_survives_empty_answers_and_records_what_it_received(
     tmp_path: Path, flaky: tuple[Flaky, str]
 ) -> None:
     proxy, url = flaky
-    link = HttpFusionLink(url, timeout_s=REQUEST_S)
-    app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
-    add_user(app, "eva", Role.ADMIN)
-    api = login(app, "eva")
-    srv = BackgroundServer(app).start()
-    base = srv.url.rstrip("/")
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-            try:
-                page = patient(browser.new_page())
-                page.goto(f"{base}/live")
-                sign_in(page, "eva", PASSWORD, f"{base}/live")
-                alert = page.locator("#live-alert")
-                wait_for(page, lambda: alert.is_visible(), "a problem event is shown")
-                assert "not JSON" in alert.inner_text()
-                assert "Connection lost" not in page.inner_text("#live-status")
-                proxy.release.set()
-                wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "frames")
-                assert not alert.is_visible()  # the problem is gone once frames come
-                count = int(page.inner_text("#live-count"))
-                wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers")
-                wait_for(
-                    page,
-                    lambda: int(page.inner_text("#live-count")) >= count + 5,
-                    "frames go on arriving after 304s and empty answers",
-                )
-                assert "Connection lost" not in page.inner_text("#live-status")
-            finally:
-                browser.close()
+    with fusion_app(tmp_path / "data", url) as app, served(app) as base:
+        add_user(app, "eva", Role.ADMIN)
+        api = login(app, "eva")
+        with signed_in(base, "/live", "eva") as page:
+            alert = page.locator("#live-alert")
+            wait_for(page, lambda: alert.is_visible(), "a problem event is shown")
+            assert "not JSON" in alert.inner_text()
+            assert "Connection lost" not in page.inner_text("#live-status")
+            proxy.release.set()
+            wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "frames")
+            assert not alert.is_visible()  # the problem is gone once frames come
+            count = int(page.inner_text("#live-count"))
+            wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers")
+            wait_for(
+                page,
+                lambda: int(page.inner_text("#live-count")) >= count + 5,
+                "frames go on arriving after 304s and empty answers",
+            )
+            assert "Connection lost" not in page.inner_text("#live-status")
         sid = api.post("/api/stations", json=STATION).json()["id"]
         wid = api.post("/api/workers", json=WORKER).json()["id"]
         started = api.post("/api/live/recording/start", json={"station_id": sid, "worker_id": wid})
@@ -125,6 +103,3 @@ def test_the_live_view_survives_empty_answers_and_records_what_it_received(
         stopped = api.post("/api/live/recording/stop")
         assert stopped.status_code == 201, stopped.text
         assert stopped.json()["n_frames"] >= 40  # what it received is stored
-    finally:
-        srv.stop()
-        link.close()

@@ -9,25 +9,12 @@ from pathlib import Path
 
 import pytest
 
-from tests.waiting import REQUEST_S
-from tests.web.conftest import PASSWORD, add_user, login
-from tests.web.test_e2e_browser import (
-    CHROMIUM,
-    CHROMIUM_ARGS,
-    need_chromium,
-    patient,
-    sign_in,
-    sync_api,
-    wait_for,
-)
+from tests.web.browser import fusion_app, need_chromium, served, signed_in, wait_for
+from tests.web.conftest import add_user, login
 from tests.web.test_german_pages import ENGLISH, STATION, WORKER, choose
 from tests.web.test_live import fusion_url, scene  # noqa: F401 (fixtures)
 from tests.web.test_live_empty_answers import Flaky, flaky  # noqa: F401 (fixture)
-from tracking.services.server import BackgroundServer
-from web.app import create_app
 from web.auth.models import Role
-from web.rig.link import HttpFusionLink
-from web.settings import Settings
 
 
 @pytest.fixture(autouse=True)
@@ -44,69 +31,53 @@ def test_a_german_user_reads_the_live_views_status_in_german(
     flaky: tuple[Flaky, str],  # noqa: F811
 ) -> None:
     proxy, url = flaky
-    link = HttpFusionLink(url, timeout_s=REQUEST_S)
-    app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
-    add_user(app, "eva", Role.ADMIN)
-    api = login(app, "eva")
-    choose(api, "de")
-    station = api.post("/api/stations", json=STATION)
-    assert station.status_code == 201, station.text
-    assert api.post("/api/workers", json=WORKER).status_code == 201
-    srv = BackgroundServer(app).start()
-    base = srv.url.rstrip("/")
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-            try:
-                page = patient(browser.new_page())
-                page.goto(f"{base}/live")
-                sign_in(page, "eva", PASSWORD, f"{base}/live")
-                # The service answers HTML: a problem event, in German.
-                alert = page.locator("#live-alert")
-                wait_for(page, lambda: alert.is_visible(), "a problem event is shown")
-                assert "kein JSON" in alert.inner_text(), alert.inner_text()
-                assert page.inner_text("#live-status") == "Fusionsdienst nicht erreichbar."
-                proxy.release.set()
-                wait_for(page, lambda: int(page.inner_text("#live-count")) >= 3, "frames")
-                status = page.inner_text("#live-status")
-                assert re.fullmatch(r"Live, Bild \d+\.", status), status
-                assert page.inner_text("#rec-state") == "Keine Aufnahme."
-                where = page.inner_text("#live-inputs-station")
-                assert where.startswith("Arbeitsplatz Dachantenne (ausgewählt)"), where
-                assert "daher Vorgaben:" in where, where
-                inputs = page.inner_text("#live-inputs")
-                assert "Bewertete Last (kg)" in inputs and "Kraft (N)" in inputs, inputs
-                assert "eingegeben" in inputs and "Tätigkeit" in inputs, inputs
-                assert english_in(where + inputs) == [], where + inputs
-                # A recording: its running state and the stored session, in German.
-                page.click("#rec-start-button")
-                wait_for(
-                    page,
-                    lambda: page.inner_text("#rec-state").startswith("Aufnahme: "),
-                    "the recording's state",
-                )
-                wait_for(
-                    page,
-                    lambda: (
-                        " Bilder (" in page.inner_text("#rec-state")
-                        and int(
-                            re.search(r"\((\d+) mit einer Person\)", page.inner_text("#rec-state"))[
-                                1
-                            ]  # type: ignore[index]
-                        )
-                        >= 10
-                    ),
-                    "frames with the worker recorded",
-                )
-                assert english_in(page.inner_text("#rec-state")) == []
-                page.click("#rec-stop-button")
-                result = page.locator("#rec-result a")
-                wait_for(page, lambda: result.count() == 1, "the stored session's link")
-                text = page.inner_text("#rec-result")
-                assert re.fullmatch(r"Gespeichert als Aufnahme \d+\.", text), text
-                assert english_in(page.inner_text("#live-status")) == []
-            finally:
-                browser.close()
-    finally:
-        srv.stop()
-        link.close()
+    with fusion_app(tmp_path / "data", url) as app:
+        add_user(app, "eva", Role.ADMIN)
+        api = login(app, "eva")
+        choose(api, "de")
+        station = api.post("/api/stations", json=STATION)
+        assert station.status_code == 201, station.text
+        assert api.post("/api/workers", json=WORKER).status_code == 201
+        with served(app) as base, signed_in(base, "/live", "eva") as page:
+            # The service answers HTML: a problem event, in German.
+            alert = page.locator("#live-alert")
+            wait_for(page, lambda: alert.is_visible(), "a problem event is shown")
+            assert "kein JSON" in alert.inner_text(), alert.inner_text()
+            assert page.inner_text("#live-status") == "Fusionsdienst nicht erreichbar."
+            proxy.release.set()
+            wait_for(page, lambda: int(page.inner_text("#live-count")) >= 3, "frames")
+            status = page.inner_text("#live-status")
+            assert re.fullmatch(r"Live, Bild \d+\.", status), status
+            assert page.inner_text("#rec-state") == "Keine Aufnahme."
+            where = page.inner_text("#live-inputs-station")
+            assert where.startswith("Arbeitsplatz Dachantenne (ausgewählt)"), where
+            assert "daher Vorgaben:" in where, where
+            inputs = page.inner_text("#live-inputs")
+            assert "Bewertete Last (kg)" in inputs and "Kraft (N)" in inputs, inputs
+            assert "eingegeben" in inputs and "Tätigkeit" in inputs, inputs
+            assert english_in(where + inputs) == [], where + inputs
+            # A recording: its running state and the stored session, in German.
+            page.click("#rec-start-button")
+            wait_for(
+                page,
+                lambda: page.inner_text("#rec-state").startswith("Aufnahme: "),
+                "the recording's state",
+            )
+            wait_for(
+                page,
+                lambda: (
+                    " Bilder (" in page.inner_text("#rec-state")
+                    and int(
+                        re.search(r"\((\d+) mit einer Person\)", page.inner_text("#rec-state"))[1]  # type: ignore[index]
+                    )
+                    >= 10
+                ),
+                "frames with the worker recorded",
+            )
+            assert english_in(page.inner_text("#rec-state")) == []
+            page.click("#rec-stop-button")
+            result = page.locator("#rec-result a")
+            wait_for(page, lambda: result.count() == 1, "the stored session's link")
+            text = page.inner_text("#rec-result")
+            assert re.fullmatch(r"Gespeichert als Aufnahme \d+\.", text), text
+            assert english_in(page.inner_text("#live-status")) == []

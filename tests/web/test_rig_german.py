@@ -12,16 +12,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from tests.waiting import REQUEST_S, eventually
-from tests.web.conftest import PASSWORD, add_user, login
-from tests.web.test_e2e_browser import (
-    CHROMIUM,
-    CHROMIUM_ARGS,
-    need_chromium,
-    patient,
-    sign_in,
-    sync_api,
-    wait_for,
-)
+from tests.web.browser import fusion_app, need_chromium, served, signed_in, wait_for
+from tests.web.conftest import add_user, login
 from tests.web.test_german_pages import choose
 from tests.web.test_rig import TOKEN
 from tracking.recording import Recording
@@ -184,39 +176,25 @@ def test_the_wizard_in_a_browser_reads_in_german(one_sensor_fusion: str, tmp_pat
     """The wizard's script (``/static/rig.js``) shows the state, failure and hints the web
     app words, in German."""
     need_chromium()
-    link = HttpFusionLink(one_sensor_fusion, TOKEN, timeout_s=REQUEST_S)
-    app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
-    add_user(app, "eva", Role.ADMIN)
-    api = login(app, "eva")
-    choose(api, "de")
-    eventually(
-        lambda: all(n["online"] for n in api.get("/api/rig/status").json()["sensors"]),
-        "the sensor online",
-    )
-    srv = BackgroundServer(app).start()
-    base = srv.url.rstrip("/")
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-            try:
-                page = patient(browser.new_page())
-                page.goto(f"{base}/rig")
-                sign_in(page, "eva", PASSWORD, f"{base}/rig")
-                page.fill("#f-seconds", "2")
-                page.click("#start-form button[type=submit]")
-                state = page.locator("#wizard-state")
-                wait_for(
-                    page,
-                    lambda: "fehlgeschlagen" in state.inner_text(),
-                    "the failed registration shown by the script",
-                )
-                shown = state.inner_text()
-                assert shown == (
-                    "Zustand: fehlgeschlagen: eine Registrierung verbindet mindestens zwei "
-                    "Sensoren; vorhanden: 1"
-                ), shown
-            finally:
-                browser.close()
-    finally:
-        srv.stop()
-        link.close()
+    with fusion_app(tmp_path / "data", one_sensor_fusion, TOKEN) as app:
+        add_user(app, "eva", Role.ADMIN)
+        api = login(app, "eva")
+        choose(api, "de")
+        eventually(
+            lambda: all(n["online"] for n in api.get("/api/rig/status").json()["sensors"]),
+            "the sensor online",
+        )
+        with served(app) as base, signed_in(base, "/rig", "eva") as page:
+            page.fill("#f-seconds", "2")
+            page.click("#start-form button[type=submit]")
+            state = page.locator("#wizard-state")
+            wait_for(
+                page,
+                lambda: "fehlgeschlagen" in state.inner_text(),
+                "the failed registration shown by the script",
+            )
+            shown = state.inner_text()
+            assert shown == (
+                "Zustand: fehlgeschlagen: eine Registrierung verbindet mindestens zwei "
+                "Sensoren; vorhanden: 1"
+            ), shown
