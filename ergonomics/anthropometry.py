@@ -38,10 +38,12 @@ class BodySize:
     vertical_grip_reach_m: float
 
 
-SOURCE: Final = (
-    "Pheasant & Haslegrave (2006) Bodyspace, 3rd ed., Table 10.1, British adults 19-65 "
-    "(transcription unverified)"
+#: The table's citation, and what is to be said about its values.
+CITATION: Final = (
+    "Pheasant & Haslegrave (2006) Bodyspace, 3rd ed., Table 10.1, British adults 19-65"
 )
+CAVEAT: Final = "transcription unverified"
+SOURCE: Final = f"{CITATION} ({CAVEAT})"
 
 PERCENTILES: Final = (
     BodySize("P5 female", "f", 5, 1.505, 1.215, 0.650, 1.790),

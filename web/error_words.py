@@ -13,12 +13,26 @@ from typing import Any
 
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 
 #: Known patterns in words.
 PATTERNS = {
     r"^[A-Za-z0-9][A-Za-z0-9_-]*$": N_(
         "may hold only letters A–Z, digits, - and _ (first a letter or a digit)"
     ),
+}
+
+
+#: Input of the wrong shape: pydantic's English words (kept for English readers), translated.
+_SHAPES = {
+    "list_type": N_("Input should be a valid list"),
+    "dict_type": N_("Input should be a valid dictionary"),
+    "string_type": N_("Input should be a valid string"),
+    "extra_forbidden": N_("Extra inputs are not permitted"),
+}
+_LIST_LENGTH = {
+    "too_long": N_("List should have at most %(n)s items after validation, not %(actual)s"),
+    "too_short": N_("List should have at least %(n)s items after validation, not %(actual)s"),
 }
 
 
@@ -29,7 +43,7 @@ def _got(value: Any) -> str:
 
 def _limit(value: Any) -> str:
     """A bound as people write it: 0 for 0.0, 1000 for 1000.0."""
-    return f"{value:g}" if isinstance(value, int | float) else str(value)
+    return written(f"{value:g}") if isinstance(value, int | float) else str(value)
 
 
 def in_words(error: dict[str, Any]) -> str:
@@ -83,6 +97,12 @@ def in_words(error: dict[str, Any]) -> str:
         }
     if kind == "finite_number":
         return _("must be a finite number")
+    # pydantic's own sentences, which English readers keep as they were, in other languages.
+    if kind in _SHAPES:
+        return _(_SHAPES[kind])
+    if kind in ("too_long", "too_short") and ctx.get("field_type") == "List":
+        limit = "max_length" if kind == "too_long" else "min_length"
+        return _(_LIST_LENGTH[kind]) % {"n": ctx.get(limit), "actual": ctx.get("actual_length")}
     if kind == "value_error":
         return msg.removeprefix("Value error, ")
     return msg

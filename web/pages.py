@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping
 from datetime import datetime
 from pathlib import Path
@@ -10,12 +11,14 @@ from typing import Any
 from fastapi import Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from fastapi.templating import Jinja2Templates
+from markupsafe import Markup
 from sqlmodel import Session
 
 from web.db import as_utc
 from web.errors import Conflict, Invalid
 from web.forms import FormInvalid
 from web.i18n import catalog
+from web.i18n.catalog import N_
 from web.i18n.models import UserLanguage
 from web.i18n.notes import field_note, stored_words
 from web.i18n.numbers import number
@@ -27,6 +30,7 @@ from web.method_names import (
     value_words,
     vertical_words,
 )
+from web.populations.words import source_words
 
 
 def make_templates(directory: Path) -> Jinja2Templates:
@@ -44,13 +48,33 @@ def make_templates(directory: Path) -> Jinja2Templates:
     env.filters["vertical_words"] = vertical_words
     env.filters["field_note"] = field_note
     env.filters["engine_words"] = stored_words
+    env.filters["source_words"] = source_words
     env.globals["angle_words"] = ANGLE_WORDS
+    env.globals["page_counter"] = _page_counter
     catalog.install(env)
     return templates
 
 
 def _when(value: datetime | None) -> str:
     return "" if value is None else as_utc(value).strftime("%Y-%m-%d %H:%M UTC")
+
+
+#: The PDF's page footer, placeholders for CSS's page counters.
+PAGE_COUNTER = N_("page %(page)s of %(pages)s")
+
+
+def _page_counter() -> Markup:
+    """The CSS ``content`` of the PDF's page footer in the reader's language: ``"page "
+    counter(page) " of " counter(pages)`` in English."""
+
+    def text(part: str) -> str:
+        return '"' + part.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+    pieces = re.split(r"(%\((?:page|pages)\)s)", catalog.gettext(PAGE_COUNTER))
+    css = [
+        f"counter({p[2:-2]})" if p in ("%(page)s", "%(pages)s") else text(p) for p in pieces if p
+    ]
+    return Markup(" ".join(css))
 
 
 def _first_upper(text: str) -> str:

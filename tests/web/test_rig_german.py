@@ -8,6 +8,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
@@ -17,8 +18,9 @@ from tests.web.conftest import add_user, login
 from tests.web.test_german_pages import choose
 from tests.web.test_rig import TOKEN
 from tracking.recording import Recording
+from tracking.registration import rigid
 from tracking.registration.errors import RegistrationError
-from tracking.registration.pipeline import RegistrationConfig, register
+from tracking.registration.pipeline import PairFailed, RegistrationConfig, register
 from tracking.services.fusion_service import FusionSettings, _Capture, create_fusion_app
 from tracking.services.sensor_app import ServiceSettings, create_sensor_app
 from tracking.services.server import BackgroundServer
@@ -28,6 +30,7 @@ from web.app import create_app
 from web.auth.models import Role
 from web.i18n.catalog import speaking
 from web.rig.link import FusionRefused, HttpFusionLink
+from web.rig.service import pair_rows
 from web.rig.service_words import failure_words, registration_words
 from web.settings import Settings
 
@@ -198,3 +201,21 @@ def test_the_wizard_in_a_browser_reads_in_german(one_sensor_fusion: str, tmp_pat
                 "Zustand: fehlgeschlagen: eine Registrierung verbindet mindestens zwei "
                 "Sensoren; vorhanden: 1"
             ), shown
+
+
+def test_a_stored_registrations_failed_pairs_read_in_german_by_their_codes() -> None:
+    """A registration keeps each failed pair's code beside its English reason (the pair's
+    own checks and its fit's); the rig page's pair table words it in the reader's language,
+    and a registration stored before pairs carried codes shows its English."""
+    few = rigid.fit_robust(np.zeros((4, 3)), np.zeros((4, 3)))
+    assert isinstance(few, rigid.FitFailed) and few.code == "few_correspondences"
+    doc = PairFailed("kinect-1", "kinect-2", few.reason, 4, code=few.code, params=few.params)
+    stored = doc.to_dict()
+    assert stored["failed"] == few.reason and stored["failed_code"] == "few_correspondences"
+    old = {"sensor_a": "kinect-1", "sensor_b": "kinect-3", "failed": "an old reason"}
+    with speaking("de"):
+        rows = pair_rows({"pairs": [stored, old]})
+    assert rows[0]["failed"] == "4 Korrespondenzen; mindestens 9 sind nötig", rows[0]
+    assert rows[1]["failed"] == "an old reason"
+    with speaking("en"):
+        assert pair_rows({"pairs": [stored]})[0]["failed"] == few.reason

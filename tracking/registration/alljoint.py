@@ -138,7 +138,9 @@ def _irls(
         u = r / (TUKEY_C * scale)
         w = np.where(u < 1.0, (1.0 - u**2) ** 2, 0.0) * prior
         if np.count_nonzero(w) < max(k, 3) * 3:
-            return FitFailed("the reweighting left too few joint correspondences")
+            return FitFailed(
+                "the reweighting left too few joint correspondences", code="reweighted_away"
+            )
         pose = fit(src, dst, w, model=model, fit_height=fit_height)
     r = np.linalg.norm(apply(pose, src) - dst, axis=1)
     inl = w > 0
@@ -169,7 +171,11 @@ def fit_all_joints(
         w = corr.weight * sw[corr.sample]
         keep = w > 0
         if keep.sum() < 30:
-            return FitFailed(f"{int(keep.sum())} joint correspondences; at least 30 are needed")
+            return FitFailed(
+                f"{int(keep.sum())} joint correspondences; at least 30 are needed",
+                code="few_joint_correspondences",
+                params={"n": int(keep.sum()), "needed": 30},
+            )
         result = _irls(
             corr.src[keep], corr.dst[keep], w[keep], pose, model=model, fit_height=fit_height
         )
@@ -201,5 +207,9 @@ def least_squares_twin(
     w = corr.weight * sw[corr.sample]
     keep = w > 0
     if keep.sum() < 30:
-        return FitFailed(f"{int(keep.sum())} joint correspondences; at least 30 are needed")
+        return FitFailed(
+            f"{int(keep.sum())} joint correspondences; at least 30 are needed",
+            code="few_joint_correspondences",
+            params={"n": int(keep.sum()), "needed": 30},
+        )
     return fit(corr.src[keep], corr.dst[keep], w[keep], model=model, fit_height=fit_height)

@@ -57,7 +57,11 @@ def refine(
     src = np.asarray(neck_b, dtype=np.float64)
     dst = np.asarray(neck_a, dtype=np.float64)
     if len(src) < 10 or len(dst) < 10:
-        return FitFailed(f"ICP needs 10 points per cloud, got {len(src)} and {len(dst)}")
+        return FitFailed(
+            f"ICP needs 10 points per cloud, got {len(src)} and {len(dst)}",
+            code="icp_few_points",
+            params={"a": len(src), "b": len(dst), "needed": 10},
+        )
     res = o3d.pipelines.registration.registration_icp(
         _cloud(src),
         _cloud(dst),
@@ -67,7 +71,11 @@ def refine(
         o3d.pipelines.registration.ICPConvergenceCriteria(max_iteration=iterations),
     )
     if res.fitness == 0.0:
-        return FitFailed(f"ICP found no neighbours within {max_distance_m * 1000:.0f} mm")
+        return FitFailed(
+            f"ICP found no neighbours within {max_distance_m * 1000:.0f} mm",
+            code="icp_no_neighbours",
+            params={"mm": round(max_distance_m * 1000)},
+        )
     return IcpResult(np.array(res.transformation), float(res.fitness), float(res.inlier_rmse))
 
 
@@ -77,7 +85,11 @@ def neck_icp(neck_b: npt.ArrayLike, neck_a: npt.ArrayLike) -> IcpResult | FitFai
     src = np.asarray(neck_b, dtype=np.float64)
     dst = np.asarray(neck_a, dtype=np.float64)
     if len(src) < 10 or len(dst) < 10:
-        return FitFailed(f"ICP needs 10 points per cloud, got {len(src)} and {len(dst)}")
+        return FitFailed(
+            f"ICP needs 10 points per cloud, got {len(src)} and {len(dst)}",
+            code="icp_few_points",
+            params={"a": len(src), "b": len(dst), "needed": 10},
+        )
     cs, cd = src.mean(axis=0), dst.mean(axis=0)
     best: IcpResult | None = None
     for deg in START_HEADINGS_DEG:
@@ -94,5 +106,5 @@ def neck_icp(neck_b: npt.ArrayLike, neck_a: npt.ArrayLike) -> IcpResult | FitFai
         if best is None or key > (best.fitness, -best.inlier_rmse_m):
             best = fine
     if best is None:
-        return FitFailed("ICP did not converge from any start")
+        return FitFailed("ICP did not converge from any start", code="icp_no_start")
     return best

@@ -190,6 +190,26 @@ class PairFailed:
     def __bool__(self) -> bool:
         return False
 
+    def to_dict(self) -> dict[str, Any]:
+        """The pair's entry in the extrinsics' ``pairs``: ``failed`` (the English reason)
+        and, where there is one, ``failed_code`` and ``failed_params`` to word it by."""
+        doc: dict[str, Any] = {
+            "sensor_a": self.sensor_a,
+            "sensor_b": self.sensor_b,
+            "failed": self.reason,
+            "n_pairs": self.n_pairs,
+        }
+        if self.code:
+            doc |= {"failed_code": self.code, "failed_params": dict(self.params)}
+        return doc
+
+
+def _fit_failed(a: NeckTrack, b: NeckTrack, fit: FitFailed, n_pairs: int) -> PairFailed:
+    """The pair ``a``-``b`` failed because its fit did: the fit's reason and code."""
+    return PairFailed(
+        a.sensor_id, b.sensor_id, fit.reason, n_pairs, code=fit.code, params=dict(fit.params)
+    )
+
 
 @dataclass(frozen=True, eq=False)
 class Registration:
@@ -339,7 +359,7 @@ def _register_neck_icp(
 ) -> PairRegistration | PairFailed:
     res = neck_icp(pairs.neck_b, pairs.neck_a)
     if isinstance(res, FitFailed):
-        return PairFailed(a.sensor_id, b.sensor_id, res.reason, len(pairs))
+        return _fit_failed(a, b, res, len(pairs))
     q = assess(
         a.sensor_id, b.sensor_id, pairs.neck_a, pairs.neck_b, res.b_to_a,
         np.ones(len(pairs), dtype=bool), up_a=None, constrained_tilt=False,
@@ -425,7 +445,7 @@ def _register_ours(
             notes["plane"] = (pl_a if isinstance(pl_a, FitFailed) else pl_b).reason  # type: ignore[union-attr]
     result = start(frames)
     if isinstance(result, FitFailed):
-        return PairFailed(a.sensor_id, b.sensor_id, result.reason, len(pairs))
+        return _fit_failed(a, b, result, len(pairs))
     if config.time_refine:
         delta = _refine_offset(a, b, offset, frames, result, model, fit_height, config)
         if delta != 0:
@@ -434,7 +454,7 @@ def _register_ours(
             frames = _Frames(pairs, frames.to_a, frames.to_b, config.joints)
             refit = start(frames)
             if isinstance(refit, FitFailed):
-                return PairFailed(a.sensor_id, b.sensor_id, refit.reason, len(pairs))
+                return _fit_failed(a, b, refit, len(pairs))
             result = refit
     replane: Callable[[FloatArray], FloatArray] | None = None
     if config.plane and floors:
@@ -453,7 +473,7 @@ def _register_ours(
             )
             refit = start(frames)
             if isinstance(refit, FitFailed):
-                return PairFailed(a.sensor_id, b.sensor_id, refit.reason, len(pairs))
+                return _fit_failed(a, b, refit, len(pairs))
             result = refit
         else:
             notes["plane"] = (pl_a if isinstance(pl_a, FitFailed) else pl_b).reason  # type: ignore[union-attr]
@@ -867,11 +887,8 @@ def register_tracks(
             clocks[sid],
         )  # fmt: skip
     pair_docs = [
-        r.quality.to_dict() if isinstance(r, PairRegistration)
-        else {"sensor_a": r.sensor_a, "sensor_b": r.sensor_b, "failed": r.reason,
-              "n_pairs": r.n_pairs}
-        for r in results
-    ]  # fmt: skip
+        r.quality.to_dict() if isinstance(r, PairRegistration) else r.to_dict() for r in results
+    ]
     ext = Extrinsics(
         master=master,
         sensors=sensors,

@@ -16,8 +16,8 @@ carrying its residuals and inliers, or a :class:`FitFailed` carrying the reason.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Final, Literal
+from dataclasses import dataclass, field
+from typing import Any, Final, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -55,6 +55,10 @@ class FitFailed:
     """A fit that could not be made; ``reason`` says why. Falsy."""
 
     reason: str
+    #: The case for machines (a client words it by this, with ``params``, in its own
+    #: language); empty where none is defined.
+    code: str = ""
+    params: dict[str, Any] = field(default_factory=dict)
 
     def __bool__(self) -> bool:
         return False
@@ -222,13 +226,20 @@ def fit_robust(
     n = len(s)
     k = MIN_POINTS[model]
     if n < max(k, 3) * 3:
-        return FitFailed(f"{n} correspondences; at least {max(k, 3) * 3} are needed")
+        return FitFailed(
+            f"{n} correspondences; at least {max(k, 3) * 3} are needed",
+            code="few_correspondences",
+            params={"n": n, "needed": max(k, 3) * 3},
+        )
     spread = np.sqrt(np.linalg.eigvalsh(np.cov(s.T)))[::-1]
     if spread[0] < 1e-3 or (model == "full" and spread[1] < 1e-3):
         return FitFailed(
             f"the points do not span the space a {model} fit needs "
-            f"(extent {spread[0]:.3f} / {spread[1]:.3f} m)"
-        )
+            f"(extent {spread[0]:.3f} / {spread[1]:.3f} m)",
+            code="no_spread",
+            params={"model": model, "major_m": round(float(spread[0]), 3),
+                    "minor_m": round(float(spread[1]), 3)},
+        )  # fmt: skip
     rng = np.random.default_rng(0) if rng is None else rng
     # Minimal samples of distinct points, all solved at once.
     idx = minimal_samples(rng, iterations, n, k)
@@ -243,7 +254,9 @@ def fit_robust(
     if inliers.sum() < max(min_inlier_share * n, k):
         return FitFailed(
             f"only {int(inliers.sum())} of {n} correspondences agree on one pose within "
-            f"{threshold_m * 1000:.0f} mm (two people, a wrong time alignment or no overlap?)"
+            f"{threshold_m * 1000:.0f} mm (two people, a wrong time alignment or no overlap?)",
+            code="few_agree",
+            params={"agree": int(inliers.sum()), "n": n, "mm": round(threshold_m * 1000)},
         )
     prior = np.ones(n) if weights is None else np.asarray(weights, dtype=np.float64)
     w = inliers.astype(np.float64)
@@ -260,10 +273,10 @@ def fit_robust(
         u = r / (TUKEY_C * scale)
         w = np.where(u < 1.0, (1.0 - u**2) ** 2, 0.0)
         if np.count_nonzero(w) < k:
-            return FitFailed("the reweighting left too few points")
+            return FitFailed("the reweighting left too few points", code="reweighted_away")
         w = w * prior
         if w.sum() <= 0:
-            return FitFailed("the reweighting left too few points")
+            return FitFailed("the reweighting left too few points", code="reweighted_away")
     residuals = _distances(transform[None], s, d)[0]
     inl = w > 0
     return RigidFit(

@@ -8,7 +8,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, Response
 
 from web.assessments import service
-from web.assessments.router import AssessmentDep, SignerUser, live_context, sheet_context
+from web.assessments.router import AssessmentDep, SignerUser, sheet_context, signing_context
 from web.assessments.schemas import AssessmentUpdate
 from web.assessments.sheet import EDITABLE
 from web.deps import LOGGED_IN, CurrentUser, SessionDep, SettingsDep
@@ -66,7 +66,7 @@ async def sheet_finalize(
     user: SignerUser,
 ) -> Response:
     version = version_field(await request.form())
-    records = live_context(session, settings, a)
+    records = signing_context(session, settings, a)
     service.finalize(session, a, version, user=user, records=records)
     return redirect(f"/assessments/{a.id}")
 

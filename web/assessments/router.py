@@ -11,7 +11,7 @@ from sqlmodel import Session
 from tracking.recording import read_recording
 from web.analysis.service import page_context
 from web.assessments import service
-from web.assessments.frozen import thaw
+from web.assessments.frozen import KEPT, thaw
 from web.assessments.models import Assessment
 from web.assessments.pdf import html_to_pdf
 from web.assessments.schemas import AssessmentCreate, AssessmentPublic, AssessmentUpdate, Finalize
@@ -46,6 +46,19 @@ def live_context(session: Session, settings: Settings, a: Assessment) -> dict[st
         "worker": worker,
         **page_context(session, row, lambda: read_recording(stored_path(settings, row))),
     }
+
+
+def signing_context(session: Session, settings: Settings, a: Assessment) -> dict[str, Any]:
+    """:func:`live_context` for a sign-off: besides, in ``drawn``, the plots, key frames and
+    critical postures drawn in every language the app offers, so that the frozen sheet reads
+    in its reader's language what was drawn at sign-off (:func:`web.assessments.frozen.thaw`)."""
+    records = live_context(session, settings, a)
+    drawn = {catalog.current(): records}
+    for language in catalog.LANGUAGES:
+        if language not in drawn:
+            with catalog.speaking(language):
+                drawn[language] = live_context(session, settings, a)
+    return records | {"drawn": {lang: {k: c.get(k) for k in KEPT} for lang, c in drawn.items()}}
 
 
 def sheet_context(session: Session, settings: Settings, a: Assessment) -> dict[str, Any]:
@@ -91,7 +104,7 @@ def finalize(
 ) -> Assessment:
     """Sign the sheet off (experts and admins): it becomes final and never changes again."""
     return service.finalize(
-        session, a, data.version, user=user, records=live_context(session, settings, a)
+        session, a, data.version, user=user, records=signing_context(session, settings, a)
     )
 
 

@@ -97,7 +97,7 @@ def update_assessment(
     fixed = sorted(set(data.entered) & (set(FIELDS) - EDITABLE))
     errors = [{"loc": f"entered.{k}", "msg": _("no such field on the sheet")} for k in unknown]
     errors += [
-        {"loc": f"entered.{k}", "msg": "comes from the records; not editable"} for k in fixed
+        {"loc": f"entered.{k}", "msg": _("comes from the records; not editable")} for k in fixed
     ]
     typed: dict[str, Any] = {}
     for key, raw in data.entered.items():
@@ -105,7 +105,8 @@ def update_assessment(
             try:
                 typed[key] = parse_entered(FIELDS[key].accepts, raw)
             except NotAccepted as exc:
-                errors.append({"loc": f"entered.{key}", "msg": f"{FIELDS[key].label}: {exc}"})
+                label = _(FIELDS[key].label)
+                errors.append({"loc": f"entered.{key}", "msg": f"{label}: {exc}"})
     if errors:
         raise Invalid("; ".join(f"{e['loc']}: {e['msg']}" for e in errors), errors=errors)
     fields = dict(a.fields)

@@ -25,6 +25,7 @@ from web.assessments import worksheets as ws
 from web.assessments.values import Accepts
 from web.i18n.catalog import N_
 from web.i18n.notes import Note, engine, english, join, msg, word
+from web.populations.words import source_note
 from web.sessions.models import RecordingSession
 from web.stations.models import Station
 from web.stations.task_words import tasks_line
@@ -247,7 +248,7 @@ def _anthropometry(worker: Worker) -> dict[str, Any]:
     return sourced(
         f"{describe(worker)}: {dims} mm",
         "entered",
-        msg(N_("worker record; %(source)s"), source=pop.source),
+        msg(N_("worker record; %(source)s"), source=source_note(pop.source)),
     )
 
 
@@ -452,7 +453,7 @@ def _reach(result: dict[str, Any]) -> dict[str, Any]:
             msg(
                 N_("bodies: %(names)s (%(source)s)"),
                 names=", ".join(sorted(str(n) for n in names)),
-                source=checks[0].get("source", ""),
+                source=source_note(str(checks[0].get("source", ""))),
             )
         )
     return sourced(

@@ -122,4 +122,5 @@ def parse_entered(accepts: Accepts, raw: Any) -> Any:
 
 
 def _shown(raw: Any) -> str:
-    return f'"{raw}"' if isinstance(raw, str) else f"{raw:g}"
+    """What arrived, as the message quotes it: a text in quotes, a number in the locale."""
+    return f'"{raw}"' if isinstance(raw, str) else written(f"{raw:g}")

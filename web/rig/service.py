@@ -24,7 +24,7 @@ from web.i18n.catalog import gettext as _
 from web.plots import rig_top_view
 from web.rig.link import FusionLink
 from web.rig.models import RigRegistration
-from web.rig.service_words import registration_words
+from web.rig.service_words import pair_failure_words, registration_words
 
 
 def history(session: Session) -> list[RigRegistration]:
@@ -137,7 +137,7 @@ def pair_rows(doc: dict[str, Any]) -> list[dict[str, Any]]:
                 "rms_mm": p.get("rms_mm"),
                 "error_metric_mm": p.get("error_metric_mm"),
                 "samples": p.get("n_pairs") or p.get("n_inliers"),
-                "failed": p.get("failed"),
+                "failed": pair_failure_words(p) if p.get("failed") else None,
             }
         )
     return rows

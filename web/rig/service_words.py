@@ -16,6 +16,7 @@ from typing import Any
 from web.i18n.catalog import DEFAULT, N_, current
 from web.i18n.catalog import gettext as _
 from web.i18n.notes import Note, msg
+from web.i18n.numbers import written
 
 #: Refusals of the services (``tracking.services.refusals``), by code.
 REFUSALS: dict[str, str] = {
@@ -81,6 +82,21 @@ PAIR_FAILURES: dict[str, str] = {
         "only %(n)s instants where both see the person (%(needed)s needed): walk where both "
         "views overlap"
     ),
+    # The pair's fit (``FitFailed.code``).
+    "few_correspondences": N_("%(n)s correspondences; at least %(needed)s are needed"),
+    "few_joint_correspondences": N_("%(n)s joint correspondences; at least %(needed)s are needed"),
+    "no_spread": N_(
+        "the points do not span the space a %(model)s fit needs (extent %(major_m)s / "
+        "%(minor_m)s m)"
+    ),
+    "few_agree": N_(
+        "only %(agree)s of %(n)s correspondences agree on one pose within %(mm)s mm (two "
+        "people, a wrong time alignment or no overlap?)"
+    ),
+    "reweighted_away": N_("the robust reweighting left too few correspondences"),
+    "icp_few_points": N_("ICP needs %(needed)s points per cloud, got %(a)s and %(b)s"),
+    "icp_no_neighbours": N_("ICP found no neighbours within %(mm)s mm"),
+    "icp_no_start": N_("ICP did not converge from any start"),
 }
 
 #: A node's rejected answers (``tracking.services.poller``), by reason.
@@ -95,11 +111,12 @@ REJECTED: dict[str, str] = {
 
 
 def _text(value: Any) -> str:
-    """A parameter as the sentence shows it: a list of sensors joined, a number as it is."""
+    """A parameter as the sentence shows it: a list of sensors joined, a number in the
+    user's locale (the decimal comma in German)."""
     if isinstance(value, list | tuple):
         return ", ".join(_text(v) for v in value)
     if isinstance(value, float):
-        return f"{value:g}"
+        return written(f"{value:g}")
     return str(value)
 
 
@@ -132,6 +149,18 @@ def hint_words(hint: Any, english: str = "") -> str:
         sensors = list(hint.get("sensors") or [])
         params |= {"a": sensors[0] if sensors else "?", "b": sensors[-1] if sensors else "?"}
     return _say(HINTS[str(hint["code"])], params, english)
+
+
+def pair_failure_words(pair: Mapping[str, Any]) -> str:
+    """Why a pair of a stored registration failed (its ``failed``), in the user's language by
+    its ``failed_code`` and ``failed_params``; a registration stored before pairs carried a
+    code, or a code not known here, in its English."""
+    english = str(pair.get("failed") or "")
+    message = PAIR_FAILURES.get(str(pair.get("failed_code") or ""))
+    params = pair.get("failed_params")
+    if message is None or not isinstance(params, Mapping):
+        return english
+    return _say(message, params, english)
 
 
 def _pair(p: Mapping[str, Any]) -> str:
