@@ -37,6 +37,7 @@ from tests.web.conftest import PASSWORD, login
 from tests.web.test_german_pages import ENGLISH, PROPER_NAMES, STATION, WORKER, choose, visible
 from tests.web.test_sessions_assessments import upload
 from tracking.registration.extrinsics import Extrinsics
+from web.analysis.service import PLOTS
 from web.auth.models import Role, User
 from web.auth.schemas import UserCreate
 from web.auth.service import create_user
@@ -388,6 +389,10 @@ def test_a_german_user_reads_no_english_anywhere(
         ("post", "/api/workers", {**WORKER, "code": "W-Ü-200", "stature_mm": 10}),
         ("post", "/api/assessments", {"session_id": "x"}),
         ("post", f"/api/assessments/{ids['final']}/finalize", {"version": 1}),
+        ("get", f"/api/sessions/{ids['a']}/plots/nope.svg", None),
+        ("get", f"/api/sessions/{ids['a']}/key-frames/9999.svg", None),
+        ("delete", "/api/auth/throttles/99999", None),
+        ("post", "/api/sessions", {"station_id": 99999}),
     ):
         r = client.request(method, url, json=body)
         assert r.status_code >= 400, (url, r.text)
@@ -395,7 +400,20 @@ def test_a_german_user_reads_no_english_anywhere(
         error = str(said["error"])
         for e in said["errors"]:  # the fields by the API's names ("tasks"): not words
             error = error.replace(f"{e['loc']}: ", "")
+        error = error.replace(", ".join(PLOTS), "")  # the plots by their names in the URL
         look(f"{method.upper()} {url}", [error, *(e["msg"] for e in said["errors"])])
+    # An import without its file, and one naming a station and a worker that do not exist.
+    for data, files in (
+        ({"station_id": "1", "worker_id": "1"}, None),
+        (
+            {"station_id": "99999", "worker_id": "99999"},
+            {"file": ("dachantenne.etrec", (tmp_path / "dachantenne.etrec").read_bytes())},
+        ),
+    ):
+        r = client.post("/api/sessions", data=data, files=files or {"x": ("x", b"")})
+        assert r.status_code == 422, r.text
+        said = r.json()
+        look("POST /api/sessions (form)", [said["error"], *(e["msg"] for e in said["errors"])])
     # The sheets' PDFs.
     for key in ("draft", "final"):
         r = client.get(f"/api/assessments/{ids[key]}/pdf")

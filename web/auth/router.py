@@ -19,6 +19,7 @@ from web.auth.throttle import LoginThrottle, TooManyAttempts
 from web.deps import LOGGED_IN, SESSION_COOKIE, AdminUser, CurrentLogin, SessionDep, SettingsDep
 from web.errors import Invalid, NotAuthenticated, NotFound
 from web.forms import form_fields, parse
+from web.i18n.catalog import gettext as _
 from web.pages import redirect, render, submit
 from web.schemas import MAX_ID, Page
 from web.settings import Settings
@@ -110,7 +111,7 @@ async def login_submit(request: Request, session: SessionDep, settings: Settings
     if user is None:
         ctx = {**context, "message": BAD_LOGIN, "username": username}
         return render(request, "login.html", ctx, status=401)
-    token, _ = service.start_login(
+    token, _login = service.start_login(
         session, user, settings.session_hours, settings.session_max_hours
     )
     response = redirect(next_url)
@@ -134,7 +135,7 @@ def api_login(
     """Log in; the cookie is set, and the CSRF token for unsafe requests is returned."""
     if not request.headers.get("content-type", "").startswith("application/json"):
         # A form post from another site cannot set this header: login CSRF is refused.
-        raise Invalid("send the login as application/json")
+        raise Invalid(_("send the login as application/json"))
     user = _authenticate(request, session, data.username, data.password)
     if user is None:
         raise NotAuthenticated(BAD_LOGIN)
@@ -183,7 +184,9 @@ def lift_throttle(
     """Lift a lockout (and the delays) of a user name or address; in the audit log."""
     row = session.get(LoginThrottleRow, throttle_id)
     if row is None:
-        raise NotFound(f"no throttle {throttle_id}: GET /api/auth/throttles lists them")
+        raise NotFound(
+            _("no throttle %(id)s: GET /api/auth/throttles lists them") % {"id": throttle_id}
+        )
     throttling.lift(session, row.kind, row.key, by=admin)  # type: ignore[arg-type]
     return Response(status_code=204)
 

@@ -33,9 +33,12 @@ from web.auth.models import LoginThrottle as ThrottleRow
 from web.auth.models import User
 from web.db import as_utc, utcnow
 from web.errors import AppError, NotFound
+from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
 
 Kind = Literal["user", "address"]
+#: The kinds in words (the stored English is the kind itself).
+KIND_WORDS: dict[str, str] = {"user": N_("user"), "address": N_("address")}
 #: Who the audit log names for a lockout: no user did it.
 THROTTLE_ACTOR = SimpleNamespace(id=None, username="(login throttle)")
 
@@ -201,7 +204,10 @@ def lift(session: Session, kind: Kind, key: str, *, by: User | SimpleNamespace) 
         select(ThrottleRow).where(ThrottleRow.kind == kind, ThrottleRow.key == key)
     ).first()
     if row is None:
-        raise NotFound(f"no failed logins are counted for {kind} {key!r}")
+        raise NotFound(
+            _("no failed logins are counted for %(kind)s %(key)s")
+            % {"kind": _(KIND_WORDS[kind]), "key": repr(key)}
+        )
     record(
         session,
         by,

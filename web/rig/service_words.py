@@ -160,14 +160,24 @@ def pair_failure_words(pair: Mapping[str, Any]) -> str:
     params = pair.get("failed_params")
     if message is None or not isinstance(params, Mapping):
         return english
-    return _say(message, params, english)
+    return _say(message, _fit_params(params), english)
+
+
+#: A pair fit's model (``no_spread``'s ``model``), in words.
+FIT_MODELS: dict[str, str] = {"full": N_("full (6 degrees of freedom)"), "yaw": N_("yaw-only")}
+
+
+def _fit_params(params: Mapping[str, Any]) -> dict[str, Any]:
+    """``params`` with a fit's model in the user's words."""
+    model = params.get("model")
+    return {**params, "model": _(FIT_MODELS[model])} if model in FIT_MODELS else dict(params)
 
 
 def _pair(p: Mapping[str, Any]) -> str:
     names = " – ".join(str(s) for s in p.get("sensors") or [])
     reason = str(p.get("reason", ""))
     message = PAIR_FAILURES.get(str(p.get("code", "")))
-    return f"{names}: {_say(message, p, reason) if message else reason}"
+    return f"{names}: {_say(message, _fit_params(p), reason) if message else reason}"
 
 
 def failure_words(code: Any, params: Any, english: str | None) -> str:

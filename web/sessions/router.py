@@ -98,7 +98,7 @@ async def import_session(
         if received is None:
             raise Invalid(
                 _("no recording: send it as the form's 'file'"),
-                errors=[{"loc": "body.file", "msg": "Field required"}],
+                errors=[{"loc": "body.file", "msg": _("Field required")}],
             )
         fields = import_fields(form.fields)
         return await run_in_threadpool(
@@ -183,14 +183,19 @@ async def plot(
     """``tracking`` (share of tracked joints per camera), ``angles`` or ``scores`` over time.
     With an ``ETag``: a browser that has this drawing gets 304 (``If-None-Match``)."""
     if name not in views.PLOTS:
-        raise NotFound(f"no plot {name!r}; plots: {', '.join(views.PLOTS)}")
+        raise NotFound(
+            _("no plot %(name)s; plots: %(plots)s")
+            % {"name": repr(name), "plots": ", ".join(views.PLOTS)}
+        )
     found = analysis_for_view(session, row.id)  # type: ignore[arg-type]
     if found is None and name == "tracking":
         svg = views.recording_tracking_svg(
             row, lambda: read_recording(service.stored_path(settings, row))
         )
     elif found is None or (found[0].status != "done" and name != "tracking"):
-        raise NotFound(f"session {row.id} is not analysed: no {name} plot")
+        raise NotFound(
+            _("session %(id)s is not analysed: no %(name)s plot") % {"id": row.id, "name": name}
+        )
     else:
         svg = views.drawn_plot(name, *found)
     return revalidated(request, svg, "image/svg+xml")
@@ -212,7 +217,10 @@ async def key_frame(
         )
     frames = views.drawn_key_frames(*found)
     if not 0 <= index < len(frames):
-        raise NotFound(f"no key frame {index}; this analysis has {len(frames)}")
+        raise NotFound(
+            _("no key frame %(index)s; this analysis has %(n)s")
+            % {"index": index, "n": len(frames)}
+        )
     return revalidated(request, frames[index]["svg"], "image/svg+xml")
 
 

@@ -73,9 +73,13 @@ def _refers(session: Session, station_id: int, worker_id: int) -> tuple[Station,
     station, worker = session.get(Station, station_id), session.get(Worker, worker_id)
     errors = []
     if station is None:
-        errors.append({"loc": "station_id", "msg": f"no station with id {station_id}"})
+        errors.append(
+            {"loc": "station_id", "msg": _("no station with id %(id)s") % {"id": station_id}}
+        )
     if worker is None:
-        errors.append({"loc": "worker_id", "msg": f"no worker with id {worker_id}"})
+        errors.append(
+            {"loc": "worker_id", "msg": _("no worker with id %(id)s") % {"id": worker_id}}
+        )
     if errors:
         raise Invalid("; ".join(e["msg"] for e in errors), errors=errors)
     assert station is not None and worker is not None

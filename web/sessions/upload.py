@@ -142,7 +142,7 @@ class _Reader:
                 raise Invalid(
                     _("the form field '%(name)s' is longer than %(kib)s KiB")
                     % {"name": self._name, "kib": FIELD_MAX_BYTES >> 10},
-                    errors=[{"loc": self._name or "", "msg": "too long"}],
+                    errors=[{"loc": self._name or "", "msg": _("too long")}],
                 )
             self._value += data[start:end]
             return
