@@ -25,6 +25,7 @@ from tests.web.conftest import simulate_workshop
 from tracking.cli.demo_web import DEMO_USER, seed_and_login
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics
 from web.app import create_app
+from web.assessments.sheet import FIELDS
 from web.i18n.catalog import translations
 
 
@@ -50,7 +51,24 @@ LAYOUT = (
     "EAWS section 1: postures (points)",
     "EAWS traffic light",
     "Verdicts compared",
+    "A7/B14 Force/load",
+    "C Table C (score A × score B)",
+    "H horizontal location (cm)",
+    "D vertical travel distance (cm)",
+    "A asymmetry angle (°)",
+    "F frequency (lifts/min)",
+    "C coupling",
+    "NIOSH lifting index (LI)",
+    "EAWS total points",
 )
+#: Every item of the methods' worksheets and their comparison, as the page shows them.
+WORKSHEETS = tuple(
+    f.label
+    for key, f in FIELDS.items()
+    if key.split(".")[0] in {"rula", "reba", "owas", "niosh", "eaws", "methods"}
+)
+#: The levels in their method's traffic colour.
+COLOURED = ("rula.action_level", "reba.risk", "owas.action", "eaws.traffic_light")
 
 
 @pytest.fixture
@@ -173,8 +191,13 @@ def test_sign_off_a_sheet_end_to_end_with_the_demo_login(
         page.wait_for_url(re.compile(r"/assessments/\d+$"))
         sheet_url = page.url
         main = page.inner_text("main")
-        for item in LAYOUT:
+        for item in WORKSHEETS:
             assert _(item) in main, _(item)
+        for key in COLOURED:
+            cell = row(page, key).locator("td.level")
+            assert cell.count() == 1, key
+            shade = cell.evaluate("c => getComputedStyle(c).backgroundColor")
+            assert shade not in ("rgba(0, 0, 0, 0)", "transparent"), (key, shade)
         if language == "de":
             assert "A1 Oberarmhaltung" in main and "EAWS-Ampel" in main
             assert "Upper arm position" not in main

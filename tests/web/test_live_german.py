@@ -1,6 +1,8 @@
-"""The live view in German, in a real browser (Debian's Chromium): the script's status texts
+"""The live view in German, in a real browser (Debian's Chromium), through a fusion service that
+answers HTML, then 304s and empty answers between its frames: the script's status texts
 (connection, frame, recording, the task data's provenance and notes, the problem events)
-come from the page's translated words, none in English."""
+come from the page's translated words, none in English; the stream survives the empty answers and
+the recording stores the frames it received."""
 
 from __future__ import annotations
 
@@ -46,6 +48,16 @@ def test_a_german_user_reads_the_live_views_status_in_german(
             assert page.inner_text("#live-status") == "Fusionsdienst nicht erreichbar."
             proxy.release.set()
             wait_for(page, lambda: int(page.inner_text("#live-count")) >= 3, "frames")
+            # 304s and empty answers: the stream goes on, no lost connection said.
+            count = int(page.inner_text("#live-count"))
+            wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers")
+            wait_for(
+                page,
+                lambda: int(page.inner_text("#live-count")) >= count + 5,
+                "frames go on arriving after 304s and empty answers",
+            )
+            assert not page.locator("#live-alert").is_visible()
+            assert "Verbindung verloren" not in page.inner_text("#live-status")
             status = page.inner_text("#live-status")
             assert re.fullmatch(r"Live, Bild \d+\.", status), status
             assert page.inner_text("#rec-state") == "Keine Aufnahme."
@@ -79,5 +91,8 @@ def test_a_german_user_reads_the_live_views_status_in_german(
             result = page.locator("#rec-result a")
             wait_for(page, lambda: result.count() == 1, "the stored session's link")
             text = page.inner_text("#rec-result")
-            assert re.fullmatch(r"Gespeichert als Aufnahme \d+\.", text), text
+            stored = re.fullmatch(r"Gespeichert als Aufnahme (\d+)\.", text)
+            assert stored, text
+            # What it received through the empty answers is stored.
+            assert api.get(f"/api/sessions/{stored[1]}").json()["n_frames"] >= 10
             assert english_in(page.inner_text("#live-status")) == []
