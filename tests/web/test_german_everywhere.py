@@ -17,7 +17,6 @@ from __future__ import annotations
 import html
 import re
 import shutil
-import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -36,6 +35,7 @@ from tests.conftest import system_tool
 from tests.web.conftest import PASSWORD, login
 from tests.web.test_german_pages import ENGLISH, PROPER_NAMES, STATION, WORKER, choose, visible
 from tests.web.test_sessions_assessments import upload
+from tests.web.test_sheet_final import pdf_text
 from tracking.registration.extrinsics import Extrinsics
 from web.analysis.service import PLOTS
 from web.auth.models import Role, User
@@ -130,14 +130,6 @@ def vocabulary() -> set[str]:
         for text in m.string if isinstance(m.string, tuple) else (m.string,):
             germans |= words(text)
     return english - germans - SHARED - words(CITATION)
-
-
-def pdf_text(pdf: bytes, tmp_path: Path, name: str) -> str:
-    path = tmp_path / name
-    path.write_bytes(pdf)
-    return subprocess.run(
-        ["pdftotext", "-layout", str(path), "-"], capture_output=True, text=True, check=True
-    ).stdout
 
 
 def token(client: TestClient, path: str) -> str:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
@@ -65,6 +66,17 @@ def flaky(fusion_url: str) -> Iterator[tuple[Flaky, str]]:  # noqa: F811
         yield proxy, srv.url
 
 
+def goes_on_through_empty_answers(page: Any, proxy: Flaky) -> None:
+    """Once the proxy has answered 304s and empty bodies, five more frames arrive."""
+    count = int(page.inner_text("#live-count"))
+    wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers")
+    wait_for(
+        page,
+        lambda: int(page.inner_text("#live-count")) >= count + 5,
+        "frames go on arriving after 304s and empty answers",
+    )
+
+
 def test_the_live_view_survives_empty_answers_and_records_what_it_received(
     tmp_path: Path, flaky: tuple[Flaky, str]
 ) -> None:
@@ -80,13 +92,7 @@ def test_the_live_view_survives_empty_answers_and_records_what_it_received(
             proxy.release.set()
             wait_for(page, lambda: int(page.inner_text("#live-count")) >= 5, "frames")
             assert not alert.is_visible()  # the problem is gone once frames come
-            count = int(page.inner_text("#live-count"))
-            wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers")
-            wait_for(
-                page,
-                lambda: int(page.inner_text("#live-count")) >= count + 5,
-                "frames go on arriving after 304s and empty answers",
-            )
+            goes_on_through_empty_answers(page, proxy)
             assert "Connection lost" not in page.inner_text("#live-status")
         sid = api.post("/api/stations", json=STATION).json()["id"]
         wid = api.post("/api/workers", json=WORKER).json()["id"]

@@ -15,7 +15,11 @@ from tests.web.browser import fusion_app, need_chromium, served, signed_in, wait
 from tests.web.conftest import add_user, login
 from tests.web.test_german_pages import ENGLISH, STATION, WORKER, choose
 from tests.web.test_live import fusion_url, scene  # noqa: F401 (fixtures)
-from tests.web.test_live_empty_answers import Flaky, flaky  # noqa: F401 (fixture)
+from tests.web.test_live_empty_answers import (  # noqa: F401 (flaky: a fixture)
+    Flaky,
+    flaky,
+    goes_on_through_empty_answers,
+)
 from web.auth.models import Role
 
 
@@ -49,13 +53,7 @@ def test_a_german_user_reads_the_live_views_status_in_german(
             proxy.release.set()
             wait_for(page, lambda: int(page.inner_text("#live-count")) >= 3, "frames")
             # 304s and empty answers: the stream goes on, no lost connection said.
-            count = int(page.inner_text("#live-count"))
-            wait_for(page, lambda: proxy.empty_answers >= 6, "empty answers")
-            wait_for(
-                page,
-                lambda: int(page.inner_text("#live-count")) >= count + 5,
-                "frames go on arriving after 304s and empty answers",
-            )
+            goes_on_through_empty_answers(page, proxy)
             assert not page.locator("#live-alert").is_visible()
             assert "Verbindung verloren" not in page.inner_text("#live-status")
             status = page.inner_text("#live-status")

@@ -26,13 +26,11 @@ from tracking.services.sensor_app import ServiceSettings, create_sensor_app
 from tracking.services.server import BackgroundServer
 from tracking.services.sources import SimulatedSource
 from tracking.sim import simulate_preset
-from web.app import create_app
 from web.auth.models import Role
 from web.i18n.catalog import speaking
 from web.rig.link import FusionRefused, HttpFusionLink
 from web.rig.service import pair_rows
 from web.rig.service_words import failure_words, registration_words
-from web.settings import Settings
 
 
 @pytest.fixture(scope="module")
@@ -112,9 +110,7 @@ def link_refusal(link: HttpFusionLink) -> str:
 def test_the_wizard_says_a_failure_and_a_refusal_in_german(
     one_sensor_fusion: str, tmp_path: Path
 ) -> None:
-    link = HttpFusionLink(one_sensor_fusion, TOKEN, timeout_s=REQUEST_S)
-    try:
-        app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
+    with fusion_app(tmp_path / "data", one_sensor_fusion, TOKEN) as app:
         add_user(app, "eva", Role.ADMIN)
         c: TestClient = login(app, "eva")
         eventually(
@@ -160,19 +156,17 @@ def test_the_wizard_says_a_failure_and_a_refusal_in_german(
         assert direct.status_code == 409
         assert direct.json() == {"detail": "no registration result to accept", "code": "no_result"}
         with speaking("de"):
-            assert link_refusal(link) == (
+            assert link_refusal(app.state.fusion) == (
                 "der Fusionsdienst hat abgelehnt: kein Registrierungsergebnis zum Übernehmen"
             )
         with speaking("en"):
-            assert link_refusal(link) == (
+            assert link_refusal(app.state.fusion) == (
                 "the fusion service refused: no registration result to accept"
             )
         choose(c, "en")
         english = c.post("/api/rig/registration/accept").json()["error"]
         assert english.startswith("no finished registration to accept (state: failed, ")
         assert "registration relates at least two" in english
-    finally:
-        link.close()
 
 
 def test_the_wizard_in_a_browser_reads_in_german(one_sensor_fusion: str, tmp_path: Path) -> None:
