@@ -32,7 +32,8 @@ the master (``floor_aligned: false``), the world frame is the master's camera sp
 it. A file without clocks (written before they were stored) fuses the timestamps as they are.
 
 ``quality`` and ``pairs`` are free-form JSON objects (the figures of
-:mod:`tracking.registration.quality`); readers must ignore keys they do not know. A new
+:mod:`tracking.registration.quality`; a failed pair's ``failed`` reason with, where it has
+one, ``failed_code`` and ``failed_params``); readers must ignore keys they do not know. A new
 required key or a change of meaning bumps ``version``.
 """
 
