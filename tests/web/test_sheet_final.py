@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 import subprocess
+from datetime import UTC, datetime
 from pathlib import Path
 
 from fastapi import FastAPI
@@ -12,6 +13,7 @@ from fastapi import FastAPI
 from tests.conftest import system_tool
 from tests.web.conftest import WORKER, add_user, login
 from tests.web.test_analysis import ROOF, imported
+from web.assessments.frozen import freeze, thaw
 from web.auth.models import Role
 
 
@@ -64,3 +66,25 @@ def test_a_final_sheet_does_not_change_after_a_station_edit(
     assert "Roof antenna" in draft  # the revision starts from the signed values ...
     final_again = admin.get(f"/api/assessments/{aid}").json()
     assert final_again["status"] == "final" and final_again["version"] == 2  # ... the final stays
+
+
+def test_a_frozen_document_reads_its_drawings_in_the_readers_language() -> None:
+    """Drawn at sign-off in each language, read back in the reader's; a document signed
+    before drawings were kept per language gives every reader its signer's."""
+    signed = datetime(2026, 1, 2, tzinfo=UTC)
+    context = {
+        "row": {"id": 1},
+        "plots": {"rula": "<svg>RULA grand score</svg>"},
+        "key_frames": [],
+        "critical": [],
+        "drawn": {
+            "en": {"plots": {"rula": "<svg>RULA grand score</svg>"}},
+            "de": {"plots": {"rula": "<svg>RULA-Gesamtwert</svg>"}},
+        },
+    }
+    doc = freeze(context, signed_at=signed)
+    assert thaw(doc, "de")["plots"] == {"rula": "<svg>RULA-Gesamtwert</svg>"}
+    assert thaw(doc, "en")["plots"] == {"rula": "<svg>RULA grand score</svg>"}
+    older = {k: v for k, v in doc.items() if k != "drawn"}
+    assert thaw(older, "de")["plots"] == {"rula": "<svg>RULA grand score</svg>"}
+    assert thaw(older, "de")["row"] == {"id": 1}
