@@ -5,10 +5,11 @@ mark for translation has its German, with the same placeholders, and no German e
 over without a message), and what a German user reads of a workshop seeded as the demo is
 (stations, a worker, two analysed sessions, a draft and a signed-off sheet, an edit after the
 sign-off, an accepted rig registration with a failed pair): every page, the form errors of the
-station, worker, task-window and sheet forms, the error pages, the API's refusals and both
-sheets' PDFs (pdftotext). Their text must hold no English: no English function word
-(:data:`tests.web.test_german_pages.ENGLISH`), no message of the English catalogue shown as it
-is, and no word that only the English catalogue uses (its vocabulary less the German one's).
+station, worker, task-window and sheet forms, the error pages, the API's refusals and the PDFs
+of both sheets and of the comparison (pdftotext). Their text must hold no English: no English
+function word (:data:`tests.web.test_german_pages.ENGLISH`), no message of the English
+catalogue shown as it is, and no word that only the English catalogue uses (its vocabulary
+less the German one's).
 The English pages stay English.
 """
 
@@ -406,13 +407,17 @@ def test_a_german_user_reads_no_english_anywhere(
         assert r.status_code == 422, r.text
         said = r.json()
         look("POST /api/sessions (form)", [said["error"], *(e["msg"] for e in said["errors"])])
-    # The sheets' PDFs.
-    for key in ("draft", "final"):
-        r = client.get(f"/api/assessments/{ids[key]}/pdf")
+    # The sheets' PDFs and the comparison's.
+    for name, url in (
+        ("draft", f"/api/assessments/{ids['draft']}/pdf"),
+        ("final", f"/api/assessments/{ids['final']}/pdf"),
+        ("compare", f"/api/sessions/compare.pdf?a={ids['a']}&b={ids['b']}"),
+    ):
+        r = client.get(url)
         assert r.status_code == 200, r.text
-        text = pdf_text(r.content, tmp_path, f"{key}.pdf")
+        text = pdf_text(r.content, tmp_path, f"{name}.pdf")
         lines = [ln.strip() for ln in re.split(r"\n|\s{3,}", text) if ln.strip()]
-        look(f"PDF of the {key} sheet", lines)
+        look(f"PDF: {name}", lines)
     assert not found, "\n".join(f"{where}: {hits}" for where, hits in found.items())
 
 
