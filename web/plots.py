@@ -293,10 +293,11 @@ def skeleton_views(
             )
         if target is not None:
             tx, ty = proj(np.asarray(target, dtype=float))
+            label = escape(_("target"))  # outside the f-string, where extraction finds it
             parts.append(
                 f'<path d="M{tx - 5:.1f},{ty - 5:.1f}L{tx + 5:.1f},{ty + 5:.1f}'
                 f'M{tx - 5:.1f},{ty + 5:.1f}L{tx + 5:.1f},{ty - 5:.1f}" stroke="{PALETTE[2]}" '
-                f'stroke-width="2"><title>{escape(_("target"))}</title></path>'
+                f'stroke-width="2"><title>{label}</title></path>'
             )
     parts.append("</svg>")
     return "".join(parts)

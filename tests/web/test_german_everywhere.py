@@ -20,7 +20,7 @@ import re
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import pytest
 from babel.messages.catalog import Catalog
@@ -34,7 +34,14 @@ from sqlmodel import Session, select
 from ergonomics.anthropometry import CITATION
 from tests.conftest import system_tool
 from tests.web.conftest import PASSWORD, login
-from tests.web.test_german_pages import ENGLISH, PROPER_NAMES, STATION, WORKER, choose, visible
+from tests.web.test_german_pages import (
+    ENGLISH,
+    PROPER_NAMES,
+    STATION,
+    WORKER,
+    VisibleText,
+    choose,
+)
 from tests.web.test_sessions_assessments import upload
 from tests.web.test_sheet_final import pdf_text
 from tracking.registration.extrinsics import Extrinsics
@@ -66,6 +73,36 @@ def extracted() -> dict[str, tuple[str, int]]:
     return found
 
 
+#: A call with one literal message, as the Python code writes them (also inside f-strings,
+#: where Babel's extraction does not look).
+LITERAL_CALL = re.compile(r"""\b(?:_|N_|gettext)\(\s*(["'])((?:(?!\1)[^\\\n])+)\1\s*\)""")
+
+
+def literal_calls() -> dict[str, str]:
+    """Every one-literal ``_("...")`` of the Python code: message → where."""
+    found: dict[str, str] = {}
+    for path in sorted((ROOT / "web").rglob("*.py")):
+        for n, line in enumerate(path.read_text("utf-8").splitlines(), 1):
+            for m in LITERAL_CALL.finditer(line):
+                if re.search(r"[A-Za-z]", m[2]):  # not a docstring's ``_("...")``
+                    found.setdefault(m[2], f"{path.relative_to(ROOT)}:{n}")
+    return found
+
+
+class AllText(VisibleText):
+    """Every text of a page but its scripts, styles, code and what the user typed into the
+    text editors: notes in ``<small>``, options and the SVG drawings' ``<title>`` tooltips
+    too."""
+
+    SKIP: ClassVar[set[str]] = {"script", "style", "code", "textarea"}
+
+
+def shown(html: str) -> list[str]:
+    parser = AllText()
+    parser.feed(html)
+    return parser.parts
+
+
 def german() -> Catalog:
     with PO.open("rb") as f:
         return read_po(f, locale="de")
@@ -85,6 +122,11 @@ def test_every_marked_message_has_its_german_with_the_same_placeholders() -> Non
             or not (all(strings) if isinstance(strings, tuple) else strings)
         ):
             untranslated.append(f"{path}:{line}: {msgid!r}")
+    untranslated += [  # what extraction missed (a call inside an f-string)
+        f"{where}: {msgid!r} (not extracted)"
+        for msgid, where in literal_calls().items()
+        if msgid not in messages
+    ]
     assert not untranslated, "no German for:\n" + "\n".join(untranslated)
     # Babel's checks: each translation takes the placeholders its message gets.
     wrong = [
@@ -363,19 +405,19 @@ def test_a_german_user_reads_no_english_anywhere(
         r = client.get(url)
         assert r.status_code == 200, (url, r.status_code)
         assert '<html lang="de">' in r.text, url
-        look(url, visible(r.text))
+        look(url, shown(r.text))
     for name, page in refused_forms(client, ids).items():
-        look(name, visible(page))
+        look(name, shown(page))
     # Error pages and the API's refusals.
     for url, status in (("/stations/99999", 404), ("/assessments/abc", 422)):
         r = client.get(url)
         assert r.status_code == status, (url, r.status_code)
-        look(url, visible(r.text))
+        look(url, shown(r.text))
     emil = login(client.app, "emil")  # type: ignore[arg-type]
     choose(emil, "de")
     r = emil.get("/users")
     assert r.status_code == 403
-    look("/users as an expert", visible(r.text))
+    look("/users as an expert", shown(r.text))
     for method, url, body in (
         ("get", "/api/stations/99999", None),
         ("post", "/api/stations", {**STATION, "cycle_time_s": "abc", "tasks": "none"}),
@@ -385,6 +427,8 @@ def test_a_german_user_reads_no_english_anywhere(
         ("get", f"/api/sessions/{ids['a']}/plots/nope.svg", None),
         ("get", f"/api/sessions/{ids['a']}/key-frames/9999.svg", None),
         ("delete", "/api/auth/throttles/99999", None),
+        ("get", f"/api/sessions/{ids['a']}/frames?start_s=99999", None),
+        ("get", f"/api/sessions/{ids['a']}/frames?start_s=2&stop_s=1", None),
         ("post", "/api/sessions", {"station_id": 99999}),
     ):
         r = client.request(method, url, json=body)

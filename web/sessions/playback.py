@@ -35,6 +35,7 @@ from web.analysis.engine import AcceptedRegistration, Skeleton, worker_skeleton
 from web.analysis.models import SessionAnalysis
 from web.errors import Conflict, Invalid
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 from web.kept import Kept
 from web.rig import service as rig_service
 from web.sessions.models import RecordingSession
@@ -148,17 +149,26 @@ def frames(
     stop = duration if stop_s is None else stop_s
     if start_s > duration:
         raise _bad(
-            "start_s", f"start_s ({start_s:g} s) is after the skeleton's end ({duration:.3f} s)"
+            "start_s",
+            _("start_s (%(start)s s) is after the skeleton's end (%(end)s s)")
+            % {"start": written(f"{start_s:g}"), "end": written(f"{duration:.3f}")},
         )
     if stop <= start_s:
-        raise _bad("stop_s", f"stop_s ({stop:g} s) must be after start_s ({start_s:g} s)")
+        raise _bad(
+            "stop_s",
+            _("stop_s (%(stop)s s) must be after start_s (%(start)s s)")
+            % {"stop": written(f"{stop:g}"), "start": written(f"{start_s:g}")},
+        )
     index = np.flatnonzero((t >= start_s) & (t <= stop))[::step]
     if index.size > MAX_FRAMES:
         need = -(-index.size * step // MAX_FRAMES)
         raise _bad(
             "step",
-            f"{index.size} frames asked for, at most {MAX_FRAMES} per request: "
-            f"use step >= {need} or a shorter window",
+            _(
+                "%(n)s frames asked for, at most %(max)s per request: use step >= %(need)s or "
+                "a shorter window"
+            )
+            % {"n": index.size, "max": MAX_FRAMES, "need": need},
         )
     series = playback.skeleton.series
     states = np.asarray(series.states)[index]

@@ -7,6 +7,8 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
+from web.i18n.catalog import gettext as _
+from web.i18n.numbers import written
 from web.schemas import Input, Name, Output, Versioned
 
 
@@ -39,7 +41,10 @@ class TaskMarkIn(Input):
     @model_validator(mode="after")
     def _ordered(self) -> TaskMarkIn:
         if self.end_s <= self.start_s:
-            raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
+            raise ValueError(
+                _("end_s (%(end)s) must be after start_s (%(start)s)")
+                % {"end": written(str(self.end_s)), "start": written(str(self.start_s))}
+            )
         return self
 
 
