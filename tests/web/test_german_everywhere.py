@@ -334,6 +334,27 @@ def refused_forms(client: TestClient, ids: dict[str, Any]) -> dict[str, str]:
             {"code": "W-Ü-200", "stature_mm": "60,5", "mass_kg": "-3", "sex": "male"},
         ),
     }
+    out["worker form, measured body"] = form(
+        client,
+        "/workers/new",
+        "/workers",
+        {
+            "code": "W-044",
+            "stature_mm": "1780",
+            "mass_kg": "81,5",
+            "sex": "male",
+            "body_basis": "measured",
+            "body_population": "bodyspace-gb",
+            "body_shoulder_height_mm": "2900",
+        },
+    )
+    out["worker form, no percentile"] = form(
+        client,
+        "/workers/new",
+        "/workers",
+        {"code": "W-045", "stature_mm": "1780", "mass_kg": "81", "sex": "male",
+         "body_basis": "percentile", "body_population": "bodyspace-gb"},
+    )  # fmt: skip
     session_page = f"/sessions/{ids['a']}"
     version = client.get(f"/api/sessions/{ids['a']}").json()["version"]
     out["task windows"] = form(

@@ -8,6 +8,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from web.auth.models import Role
 from web.auth.security import MIN_PASSWORD_LENGTH
+from web.i18n.catalog import gettext as _
 
 
 class LoginIn(BaseModel):
@@ -29,7 +30,7 @@ class UserCreate(BaseModel):
     @classmethod
     def _long_enough(cls, password: str) -> str:
         if len(password) < MIN_PASSWORD_LENGTH:
-            raise ValueError(f"must have at least {MIN_PASSWORD_LENGTH} characters")
+            raise ValueError(_("must have at least %(n)s characters") % {"n": MIN_PASSWORD_LENGTH})
         return password
 
 

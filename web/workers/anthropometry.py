@@ -16,6 +16,7 @@ from typing import Any, Literal
 from pydantic import Field, model_validator
 
 from ergonomics.anthropometry import DIMENSIONS, POPULATIONS, BodySize, population
+from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
 from web.schemas import Input
 
@@ -27,6 +28,12 @@ MEASURED: tuple[tuple[str, str, int, int], ...] = (
     ("forward_grip_reach_mm", "forward_grip_reach_m", 500, 1000),
     ("vertical_grip_reach_mm", "vertical_grip_reach_m", 1500, 2500),
 )
+#: The measured dimensions in words (the English as the field's name reads).
+MEASURED_WORDS: dict[str, str] = {
+    "shoulder_height_mm": N_("shoulder height mm"),
+    "forward_grip_reach_mm": N_("forward grip reach mm"),
+    "vertical_grip_reach_mm": N_("vertical grip reach mm"),
+}
 
 
 class AnthropometryIn(Input):
@@ -44,13 +51,16 @@ class AnthropometryIn(Input):
     @model_validator(mode="after")
     def _complete(self) -> AnthropometryIn:
         if self.population not in POPULATIONS:
-            raise ValueError(f"unknown population {self.population!r}")
+            raise ValueError(_("unknown population %(name)s") % {"name": repr(self.population)})
         if self.basis == "percentile" and self.percentile is None:
-            raise ValueError("choose the percentile")
+            raise ValueError(_("choose the percentile"))
         if self.basis == "measured":
             missing = [name for name, *_ in MEASURED if getattr(self, name) is None]
             if missing:
-                raise ValueError("enter " + ", ".join(m.replace("_", " ") for m in missing))
+                raise ValueError(
+                    _("enter %(dimensions)s")
+                    % {"dimensions": ", ".join(_(MEASURED_WORDS[m]) for m in missing)}
+                )
         return self
 
 
