@@ -8,36 +8,29 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
 from tests.waiting import REQUEST_S, eventually
-from tests.web.conftest import PASSWORD, add_user, login
-from tests.web.test_e2e_browser import (
-    CHROMIUM,
-    CHROMIUM_ARGS,
-    need_chromium,
-    patient,
-    sign_in,
-    sync_api,
-    wait_for,
-)
+from tests.web.browser import fusion_app, need_chromium, served, signed_in, wait_for
+from tests.web.conftest import add_user, login
 from tests.web.test_german_pages import choose
 from tests.web.test_rig import TOKEN
 from tracking.recording import Recording
+from tracking.registration import rigid
 from tracking.registration.errors import RegistrationError
-from tracking.registration.pipeline import RegistrationConfig, register
+from tracking.registration.pipeline import PairFailed, RegistrationConfig, register
 from tracking.services.fusion_service import FusionSettings, _Capture, create_fusion_app
 from tracking.services.sensor_app import ServiceSettings, create_sensor_app
 from tracking.services.server import BackgroundServer
 from tracking.services.sources import SimulatedSource
 from tracking.sim import simulate_preset
-from web.app import create_app
 from web.auth.models import Role
 from web.i18n.catalog import speaking
 from web.rig.link import FusionRefused, HttpFusionLink
+from web.rig.service import pair_rows
 from web.rig.service_words import failure_words, registration_words
-from web.settings import Settings
 
 
 @pytest.fixture(scope="module")
@@ -117,9 +110,7 @@ def link_refusal(link: HttpFusionLink) -> str:
 def test_the_wizard_says_a_failure_and_a_refusal_in_german(
     one_sensor_fusion: str, tmp_path: Path
 ) -> None:
-    link = HttpFusionLink(one_sensor_fusion, TOKEN, timeout_s=REQUEST_S)
-    try:
-        app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
+    with fusion_app(tmp_path / "data", one_sensor_fusion, TOKEN) as app:
         add_user(app, "eva", Role.ADMIN)
         c: TestClient = login(app, "eva")
         eventually(
@@ -165,58 +156,60 @@ def test_the_wizard_says_a_failure_and_a_refusal_in_german(
         assert direct.status_code == 409
         assert direct.json() == {"detail": "no registration result to accept", "code": "no_result"}
         with speaking("de"):
-            assert link_refusal(link) == (
+            assert link_refusal(app.state.fusion) == (
                 "der Fusionsdienst hat abgelehnt: kein Registrierungsergebnis zum Übernehmen"
             )
         with speaking("en"):
-            assert link_refusal(link) == (
+            assert link_refusal(app.state.fusion) == (
                 "the fusion service refused: no registration result to accept"
             )
         choose(c, "en")
         english = c.post("/api/rig/registration/accept").json()["error"]
         assert english.startswith("no finished registration to accept (state: failed, ")
         assert "registration relates at least two" in english
-    finally:
-        link.close()
 
 
 def test_the_wizard_in_a_browser_reads_in_german(one_sensor_fusion: str, tmp_path: Path) -> None:
     """The wizard's script (``/static/rig.js``) shows the state, failure and hints the web
     app words, in German."""
     need_chromium()
-    link = HttpFusionLink(one_sensor_fusion, TOKEN, timeout_s=REQUEST_S)
-    app = create_app(Settings(data_dir=tmp_path / "data", cookie_secure=False), fusion=link)
-    add_user(app, "eva", Role.ADMIN)
-    api = login(app, "eva")
-    choose(api, "de")
-    eventually(
-        lambda: all(n["online"] for n in api.get("/api/rig/status").json()["sensors"]),
-        "the sensor online",
-    )
-    srv = BackgroundServer(app).start()
-    base = srv.url.rstrip("/")
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-            try:
-                page = patient(browser.new_page())
-                page.goto(f"{base}/rig")
-                sign_in(page, "eva", PASSWORD, f"{base}/rig")
-                page.fill("#f-seconds", "2")
-                page.click("#start-form button[type=submit]")
-                state = page.locator("#wizard-state")
-                wait_for(
-                    page,
-                    lambda: "fehlgeschlagen" in state.inner_text(),
-                    "the failed registration shown by the script",
-                )
-                shown = state.inner_text()
-                assert shown == (
-                    "Zustand: fehlgeschlagen: eine Registrierung verbindet mindestens zwei "
-                    "Sensoren; vorhanden: 1"
-                ), shown
-            finally:
-                browser.close()
-    finally:
-        srv.stop()
-        link.close()
+    with fusion_app(tmp_path / "data", one_sensor_fusion, TOKEN) as app:
+        add_user(app, "eva", Role.ADMIN)
+        api = login(app, "eva")
+        choose(api, "de")
+        eventually(
+            lambda: all(n["online"] for n in api.get("/api/rig/status").json()["sensors"]),
+            "the sensor online",
+        )
+        with served(app) as base, signed_in(base, "/rig", "eva") as page:
+            page.fill("#f-seconds", "2")
+            page.click("#start-form button[type=submit]")
+            state = page.locator("#wizard-state")
+            wait_for(
+                page,
+                lambda: "fehlgeschlagen" in state.inner_text(),
+                "the failed registration shown by the script",
+            )
+            shown = state.inner_text()
+            assert shown == (
+                "Zustand: fehlgeschlagen: eine Registrierung verbindet mindestens zwei "
+                "Sensoren; vorhanden: 1"
+            ), shown
+
+
+def test_a_stored_registrations_failed_pairs_read_in_german_by_their_codes() -> None:
+    """A registration keeps each failed pair's code beside its English reason (the pair's
+    own checks and its fit's); the rig page's pair table words it in the reader's language,
+    and a registration stored before pairs carried codes shows its English."""
+    few = rigid.fit_robust(np.zeros((4, 3)), np.zeros((4, 3)))
+    assert isinstance(few, rigid.FitFailed) and few.code == "few_correspondences"
+    doc = PairFailed("kinect-1", "kinect-2", few.reason, 4, code=few.code, params=few.params)
+    stored = doc.to_dict()
+    assert stored["failed"] == few.reason and stored["failed_code"] == "few_correspondences"
+    old = {"sensor_a": "kinect-1", "sensor_b": "kinect-3", "failed": "an old reason"}
+    with speaking("de"):
+        rows = pair_rows({"pairs": [stored, old]})
+    assert rows[0]["failed"] == "4 Korrespondenzen; mindestens 9 sind nötig", rows[0]
+    assert rows[1]["failed"] == "an old reason"
+    with speaking("en"):
+        assert pair_rows({"pairs": [stored]})[0]["failed"] == few.reason
