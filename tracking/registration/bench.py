@@ -37,7 +37,9 @@ warning.
 Chains: ``workshop-6`` and ``ring-10`` with one worker walking the preset's first walk (the
 presets hold several workers doing tasks; a registration walk has exactly one person);
 absolute floor-plane position error per sensor for the direct pair to the master, the best
-chain and the pose graph.
+chain and the pose graph, over the sensors registered (``partial``: a sensor whose every pair
+was refused, :mod:`~tracking.registration.offsets`, is left out and not counted as
+registered), and the pairs refused.
 
 :func:`bench_error_sources` decomposes the error by switching the simulator's error terms off
 one at a time (noise-profile variants of ``default``, :data:`ERROR_SOURCES`).
@@ -377,9 +379,9 @@ def _chain_runs(name: str, seeds: tuple[int, ...], error_model: str) -> dict[int
         assert truth is not None
         per: dict[str, list[float]] = {"direct": [], "best_chain": [], "pose_graph": []}
         try:
-            reg = register(rec, RegistrationConfig(clock=ClockMode.estimate))
+            reg = register(rec, RegistrationConfig(clock=ClockMode.estimate, partial=True))
         except ErgotrackError:
-            out[seed] = {**per, "winner": None, "sensors": len(rec.sensors) - 1}
+            out[seed] = {**per, "winner": None, "sensors": len(rec.sensors) - 1, "refused": 0}
             continue
         master = reg.extrinsics.master
         tm = truth.sensors[master].cam_to_world
@@ -399,7 +401,10 @@ def _chain_runs(name: str, seeds: tuple[int, ...], error_model: str) -> dict[int
             per["best_chain"].append(pose_errors(reg.chains[sid].cam_to_master, tm, tc)[0])
             if reg.pose_graph is not None:
                 per["pose_graph"].append(pose_errors(reg.pose_graph[sid], tm, tc)[0])
-        out[seed] = {**per, "winner": reg.winner, "sensors": len(rec.sensors) - 1}
+        out[seed] = {
+            **per, "winner": reg.winner, "sensors": len(rec.sensors) - 1,
+            "refused": len(reg.refused),
+        }  # fmt: skip
     return out
 
 
@@ -419,6 +424,7 @@ def _chain_rows(
                     "runs": len(seeds),
                     "sensors": n_other,
                     "registered": len(values),
+                    "refused_pairs": sum(per_seed[s]["refused"] for s in seeds),
                     "pos_err_mm_median": float(np.median(values)) if values else None,
                     "pos_err_mm_max": float(np.max(values)) if values else None,
                     "winner_by_consistency": max(set(winners), key=winners.count)
@@ -574,13 +580,15 @@ def bench_registration(
                 title=f"chains ({len(seeds)} seeds, one worker walking, error model {model})",
                 title_justify="left",
             )
-            for col in ("scenario", "method", "registered", "pos med mm", "pos max mm", "winner"):
+            for col in ("scenario", "method", "registered", "refused pairs", "pos med mm",
+                        "pos max mm", "winner"):  # fmt: skip
                 ct.add_column(col)
             for c in d["chains"]:
                 ct.add_row(
                     c["scenario"],
                     c["method"],
                     f"{c['registered']}/{c['sensors'] * len(seeds)}",
+                    str(c["refused_pairs"]),
                     _fmt(c["pos_err_mm_median"]),
                     _fmt(c["pos_err_mm_max"]),
                     str(c["winner_by_consistency"]),

@@ -58,11 +58,18 @@ from tracking.registration.errors import RegistrationError
 from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics
 from tracking.registration.floor import cam_to_floor, yaw_deg
 from tracking.registration.icp import neck_icp, refine
+from tracking.registration.offsets import (
+    ClockEdge,
+    ScoredOffset,
+    loop_refusals,
+    offset_uncertainty,
+    rival,
+    scored_candidates,
+)
 from tracking.registration.pairing import (
     ClockMode,
     Pairs,
     align_clocks,
-    best_offset,
     offset_candidates,
     pair,
     shifted,
@@ -116,7 +123,9 @@ class RegistrationConfig:
     (:mod:`~tracking.registration.selection`). ``all_joints``: ``None`` offers the all-joint
     fit (:mod:`~tracking.registration.alljoint`) to the selection when the neck path cannot
     constrain the pose, ``True`` uses it always, ``False`` never. ``uncertainty``: the pose's
-    95 % bounds from a block bootstrap (:mod:`~tracking.registration.uncertainty`)."""
+    95 % bounds from a block bootstrap (:mod:`~tracking.registration.uncertainty`).
+    ``partial``: a sensor that cannot be linked to the master is left out (and named, with
+    why, in ``method["unlinked"]``) instead of failing the whole registration."""
 
     method: Literal["ours", "neck_icp"] = "ours"
     floor: bool = True
@@ -139,6 +148,7 @@ class RegistrationConfig:
     select: bool = True
     all_joints: bool | None = None
     uncertainty: bool = True
+    partial: bool = False
 
     def steps(self) -> tuple[str, ...]:
         if self.method == "neck_icp":
@@ -182,9 +192,16 @@ class PairFailed:
     sensor_b: str
     reason: str
     n_pairs: int = 0
+    #: Registered, then refused: its clock offset is not determined by the data
+    #: (:mod:`~tracking.registration.offsets`).
+    refused: bool = False
 
     def __bool__(self) -> bool:
         return False
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"sensor_a": self.sensor_a, "sensor_b": self.sensor_b, "failed": self.reason,
+                "n_pairs": self.n_pairs, "refused": self.refused}  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,6 +215,11 @@ class Registration:
     pose_graph: dict[str, FloatArray] | None
     winner: Literal["best_chain", "pose_graph"]
     consistency_mm: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def refused(self) -> tuple[PairFailed, ...]:
+        """The pairs registered and then refused, each with why."""
+        return tuple(r for r in self.pairs if isinstance(r, PairFailed) and r.refused)
 
 
 def heading_weights(
@@ -257,21 +279,6 @@ def _project_yaw(transform: FloatArray, fit_height: bool) -> FloatArray:
     return as_transform(r, t)
 
 
-def _offset_score(model: Model, config: RegistrationConfig) -> Callable[[Pairs], float]:
-    """Robust residual scale of a fit of ``pairs`` (for choosing a clock offset)."""
-
-    def score(p: Pairs) -> float:
-        if len(p) < config.min_pairs:
-            return float("inf")
-        res = fit_robust(
-            p.neck_b, p.neck_a, model="full", threshold_m=0.15, iterations=100,
-            rng=np.random.default_rng(config.seed),
-        )  # fmt: skip
-        return res.scale_m if isinstance(res, RigidFit) else float("inf")
-
-    return score
-
-
 class _Frames:
     """The paired necks of a pair in the frames the fit works in (floor frames or cameras),
     and the correspondences of all the joints used (the necks first)."""
@@ -299,18 +306,23 @@ def register_pair(
             f"too few neck samples ({len(a)} and {len(b)}; {config.min_pairs} needed)",
         )
     offset = 0
+    scored: list[ScoredOffset] = []
+    best: ScoredOffset | None = None
     if config.clock is ClockMode.estimate:
         cands = offset_candidates(a, b, max_offset_s=config.max_offset_s)
-        offset, score = best_offset(
-            a, b, cands, _offset_score("full", config), max_gap_ns=config.max_gap_ns
-        )
-        if not np.isfinite(score):
+        scored = scored_candidates(
+            a, b, cands, reach_ms=config.refine_window_ms, min_pairs=config.min_pairs,
+            max_gap_ns=config.max_gap_ns, seed=config.seed,
+        )  # fmt: skip
+        best = min(scored, key=lambda c: c.scale_m, default=None)
+        if best is None or not np.isfinite(best.scale_m):
             return PairFailed(
                 a.sensor_id,
                 b.sensor_id,
                 "no clock offset makes the two neck trajectories agree: the views may not "
                 "overlap, or the person was not the same",
             )
+        offset = best.offset_ns
     pairs = pair(a, shifted(b, offset), max_gap_ns=config.max_gap_ns)
     if len(pairs) < config.min_pairs:
         return PairFailed(
@@ -321,8 +333,48 @@ def register_pair(
             len(pairs),
         )
     if config.method == "neck_icp":
-        return _register_neck_icp(a, b, pairs, offset, config)
-    return _register_ours(a, b, pairs, offset, config)
+        res = _register_neck_icp(a, b, pairs, offset, config)
+    else:
+        res = _register_ours(a, b, pairs, offset, config)
+    if best is None or not isinstance(res, PairRegistration):
+        return res
+    return _check_offset(res, best, scored, config)
+
+
+def _check_offset(
+    res: PairRegistration,
+    best: ScoredOffset,
+    scored: list[ScoredOffset],
+    config: RegistrationConfig,
+) -> PairRegistration | PairFailed:
+    """An estimated clock offset checked against its own overlap
+    (:mod:`~tracking.registration.offsets`): refused when its uncertainty does not place the
+    person, or when another optimum of the candidates fits as well; else the pair with the
+    offset's figures in ``quality.extra["clock_offset"]``."""
+    unc = offset_uncertainty(res.pairs, res.b_to_a)
+    doc: dict[str, Any] = {
+        "offset_ms": res.time_offset_ns / 1e6,
+        "sd_ms": None if unc is None else round(unc.sd_ns / 1e6, 2),
+        "at_person_ci95_mm": None if unc is None else round(unc.at_person_mm, 1),
+        "candidates": [
+            {"offset_ms": round(c.offset_ns / 1e6, 1), "n_pairs": c.n_pairs,
+             "scale_mm": round(c.scale_m * 1000, 1) if np.isfinite(c.scale_m) else None}
+            for c in scored
+        ],
+    }  # fmt: skip
+    why = (
+        "the overlap gives no velocity to determine the clock offset from"
+        if unc is None
+        else None
+        if unc.determined
+        else unc.reason()
+    )
+    # Candidates closer than twice the refinement's reach may have converged on one optimum.
+    why = why or rival(best, scored, 2 * config.refine_window_ms * 1e6)
+    if why is not None:
+        return PairFailed(res.sensor_a, res.sensor_b, why, len(res.pairs), refused=True)
+    q = replace(res.quality, extra={**res.quality.extra, "clock_offset": doc})
+    return replace(res, quality=q)
 
 
 def _register_neck_icp(
@@ -766,6 +818,8 @@ def register_tracks(
     for sa, sb in combinations(ids, 2):
         say(f"registering {sb} to {sa}")
         results.append(register_pair(tracks[sa], tracks[sb], config))
+    if config.clock is ClockMode.estimate:
+        results = _refuse_by_loops(results)
     edges = [
         Edge(r.sensor_a, r.sensor_b, r.b_to_a, r.quality.error_metric_mm / 1000.0,
              r.pairs.neck_a, r.pairs.neck_b, r.quality.rms_mm / 1000.0)
@@ -773,6 +827,7 @@ def register_tracks(
     ]  # fmt: skip
     graph = PairGraph(ids, edges)
     unreachable = sorted(set(ids) - graph.reachable(master))
+    unlinked: dict[str, str] = {}
     if unreachable:
         lacking = "; ".join(
             f"{r.sensor_a}-{r.sensor_b}: {r.reason}"
@@ -780,10 +835,24 @@ def register_tracks(
             if isinstance(r, PairFailed)
             and (r.sensor_a in unreachable or r.sensor_b in unreachable)
         )
-        raise RegistrationError(
+        text = (
             f"sensor(s) {unreachable} cannot be linked to the master {master!r}: no pair with "
-            f"enough overlap ({lacking})"
+            f"enough overlap and a determined clock offset ({lacking})"
         )
+        if not config.partial:
+            raise RegistrationError(text)
+        unlinked = {
+            sid: "; ".join(
+                f"{r.sensor_a}-{r.sensor_b}: {r.reason}"
+                for r in results
+                if isinstance(r, PairFailed) and sid in (r.sensor_a, r.sensor_b)
+            )
+            or "linked only to other sensors that cannot be linked"
+            for sid in unreachable
+        }
+        ids = [s for s in ids if s not in unreachable]
+        graph = PairGraph(ids, [e for e in edges if e.a in ids and e.b in ids])
+        edges = graph.edges
     chains = cross_validate(graph, master, graph.best_chains(master))
     chain_poses = {s: c.cam_to_master for s, c in chains.items()}
     scores = {"best_chain": consistency_mm(graph, chain_poses)}
@@ -835,22 +904,47 @@ def register_tracks(
             },
             clocks[sid],
         )  # fmt: skip
-    pair_docs = [
-        r.quality.to_dict() if isinstance(r, PairRegistration)
-        else {"sensor_a": r.sensor_a, "sensor_b": r.sensor_b, "failed": r.reason,
-              "n_pairs": r.n_pairs}
-        for r in results
-    ]  # fmt: skip
+    pair_docs = [r.quality.to_dict() if isinstance(r, PairRegistration) else r.to_dict()
+                 for r in results]  # fmt: skip
+    refused = [{"sensor_a": r.sensor_a, "sensor_b": r.sensor_b, "reason": r.reason}
+               for r in results if isinstance(r, PairFailed) and r.refused]  # fmt: skip
     ext = Extrinsics(
         master=master,
         sensors=sensors,
         created=datetime.now(UTC),
         floor_aligned=bool(config.floor and mt.floor is not None),
-        method={**config.to_dict(), "winner": winner, "consistency_mm": scores},
+        method={
+            **config.to_dict(),
+            "winner": winner,
+            "consistency_mm": scores,
+            "refused_pairs": refused,
+            "unlinked": unlinked,
+        },
         source=dict(source or {}),
         pairs=tuple(pair_docs),
     )
     return Registration(ext, tuple(results), chains, graph_poses, winner, scores)
+
+
+def _refuse_by_loops(
+    results: list[PairRegistration | PairFailed],
+) -> list[PairRegistration | PairFailed]:
+    """``results`` with the pairs whose estimated clock offsets the loops of pairs contradict
+    refused (:func:`~tracking.registration.offsets.loop_refusals`)."""
+    edges = []
+    for r in results:
+        if isinstance(r, PairRegistration):
+            sd_ms = r.quality.extra.get("clock_offset", {}).get("sd_ms")
+            edges.append(ClockEdge(r.sensor_a, r.sensor_b, r.time_offset_ns,
+                                   None if sd_ms is None else sd_ms * 1e6))  # fmt: skip
+    refused = loop_refusals(edges)
+    return [
+        PairFailed(r.sensor_a, r.sensor_b, why, len(r.pairs), refused=True)
+        if isinstance(r, PairRegistration)
+        and (why := refused.get(frozenset((r.sensor_a, r.sensor_b)))) is not None
+        else r
+        for r in results
+    ]
 
 
 def register(

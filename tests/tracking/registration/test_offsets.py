@@ -1,0 +1,162 @@
+"""Estimated clock offsets that the data do not determine are refused, and the chain goes
+through the pairs that determine theirs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tests.tracking.registration.synthetic import look_at, stream
+from tracking.body import N_JOINTS, Joint
+from tracking.errors import ErgotrackError
+from tracking.recording import Recording, SensorInfo
+from tracking.registration.offsets import (
+    ClockEdge,
+    ScoredOffset,
+    loop_refusals,
+    offset_uncertainty,
+    rival,
+)
+from tracking.registration.pairing import ClockMode, Pairs
+from tracking.registration.pipeline import RegistrationConfig, register
+from tracking.registration.rigid import apply, as_transform, invert
+
+SECOND = 1_000_000_000
+
+
+def path(seconds: float = 14.0, hz: float = 120.0) -> tuple[np.ndarray, np.ndarray]:
+    """An ellipse walked at a varying pace (0-6 s), a straight line at 0.84 m/s (6-8.4 s),
+    another such ellipse (8.4-14 s); world frame, ``(t_ns, (T, 3))``. (A circle at a constant
+    pace would not do: any time shift of it is a turn about its centre.)"""
+    t = np.arange(0.0, seconds, 1 / hz)
+    speed = 0.8 * 2 * np.pi / 6
+    th1 = 2 * np.pi * t / 6 + 0.3 * np.sin(2 * np.pi * t / 1.5)
+    loop1 = np.stack([0.8 * np.sin(th1), np.full_like(t, 1.5), 0.5 * np.cos(th1)], axis=1)
+    line = np.stack([speed * (t - 6), np.full_like(t, 1.5), np.full_like(t, 0.5)], axis=1)
+    th2 = 2 * np.pi * (t - 8.4) / 5.6 + 0.3 * np.sin(2 * np.pi * (t - 8.4) / 1.4)
+    end = speed * 2.4
+    loop2 = np.stack([end + 0.8 * np.sin(th2), np.full_like(t, 1.5), 0.5 * np.cos(th2)], axis=1)
+    xyz = np.where((t < 6)[:, None], loop1, np.where((t < 8.4)[:, None], line, loop2))
+    return (t * 1e9).astype(np.int64), xyz
+
+
+POSES = {
+    "a": look_at([-1.0, 1.5, -3.0], [1.0, 1.0, 0.0]),
+    "b": look_at([1.0, 1.8, 3.5], [1.0, 1.0, 0.0]),
+    "c": look_at([4.5, 1.5, -1.5], [1.0, 1.0, 0.0]),
+}
+#: Where each sensor sees the person (s): a and c share only the straight line.
+WINDOWS = {"a": (0.0, 8.4), "b": (0.0, 14.0), "c": (6.0, 14.0)}
+OFFSETS = {"a": 0, "b": 1_500_000_000, "c": -2_000_000_000}
+
+
+def short_overlap_rig() -> Recording:
+    wt, wn = path()
+    streams = {}
+    for k, (sid, pose) in enumerate(POSES.items()):
+        lo, hi = WINDOWS[sid]
+        sel = (wt >= lo * SECOND) & (wt <= hi * SECOND)
+        streams[sid] = stream(
+            sid, pose, wt[sel], wn[sel], offset_ns=OFFSETS[sid], noise_m=0.005, seed=k,
+            phase_ns=k * 7_000_000,
+        )  # fmt: skip
+    return Recording(sensors=tuple(SensorInfo(s) for s in POSES), streams=streams)
+
+
+def test_a_short_straight_overlap_is_refused_and_the_chain_goes_through_good_pairs() -> None:
+    reg = register(short_overlap_rig(), RegistrationConfig(clock=ClockMode.estimate))
+    refused = {frozenset((r.sensor_a, r.sensor_b)): r.reason for r in reg.refused}
+    assert set(refused) == {frozenset("ac")}
+    assert "does not determine the clock offset" in refused[frozenset("ac")]
+    # The registration result says which pair was refused and why, in the file too.
+    doc = reg.extrinsics.method["refused_pairs"]
+    assert [(d["sensor_a"], d["sensor_b"]) for d in doc] == [("a", "c")]
+    assert doc[0]["reason"] == refused[frozenset("ac")]
+    failed = [p for p in reg.extrinsics.pairs if p.get("refused")]
+    assert [(p["sensor_a"], p["sensor_b"]) for p in failed] == [("a", "c")]
+    assert reg.chains["c"].path == ("c", "b", "a")
+    cam_to_world = reg.extrinsics.cam_to_world()
+    for sid in "bc":
+        est = invert(cam_to_world["a"]) @ cam_to_world[sid]
+        true = invert(POSES["a"]) @ POSES[sid]
+        assert np.linalg.norm(est[:3, 3] - true[:3, 3]) < 0.03, sid
+    # The kept pairs carry their offset's figures; c's clock is composed through b.
+    assert reg.extrinsics.sensors["c"].clock is not None
+    assert abs(reg.extrinsics.sensors["c"].clock.offset_ns - OFFSETS["c"]) < 20_000_000
+
+
+def test_without_the_good_pairs_the_sensor_is_named_or_left_out() -> None:
+    rec = short_overlap_rig()
+    only_ac = Recording(
+        sensors=tuple(s for s in rec.sensors if s.sensor_id != "b"),
+        streams={k: v for k, v in rec.streams.items() if k != "b"},
+    )
+    with pytest.raises(ErgotrackError, match="does not determine the clock offset"):
+        register(only_ac, RegistrationConfig(clock=ClockMode.estimate))
+    part = register(only_ac, RegistrationConfig(clock=ClockMode.estimate, partial=True))
+    assert set(part.extrinsics.sensors) == {"a"}
+    assert "does not determine the clock offset" in part.extrinsics.method["unlinked"]["c"]
+
+
+def pairs_of(t_s: np.ndarray, neck_world: np.ndarray, b_to_a: np.ndarray, seed: int) -> Pairs:
+    rng = np.random.default_rng(seed)
+    n = len(t_s)
+    a = np.full((n, N_JOINTS, 3), np.nan)
+    b = np.full((n, N_JOINTS, 3), np.nan)
+    a[:, Joint.Neck] = neck_world + rng.normal(0, 0.01, (n, 3))
+    b[:, Joint.Neck] = apply(invert(b_to_a), neck_world) + rng.normal(0, 0.01, (n, 3))
+    return Pairs((t_s * 1e9).astype(np.int64), a, b)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(0.5, 1.5), st.floats(-np.pi, np.pi), st.integers(0, 10_000))
+def test_the_offset_of_a_straight_walk_or_a_circle_is_not_determined_and_of_an_eight_is(
+    speed: float, heading: float, seed: int
+) -> None:
+    b_to_a = as_transform(np.eye(3), np.array([0.3, 0.0, 2.0]))
+    t = np.arange(0, 3.0, 1 / 30)
+    d = np.array([np.sin(heading), 0.0, np.cos(heading)])
+    straight = np.array([0.0, 1.5, 0.0]) + speed * t[:, None] * d
+    u = offset_uncertainty(pairs_of(t, straight, b_to_a, seed), b_to_a)
+    assert u is not None and not u.determined
+    # A circle at constant speed is no better (a time shift is a turn about its centre); a
+    # figure of eight, whose curvature changes sign, determines the offset.
+    th = speed * t / 0.8 + heading
+    circle = np.stack([0.8 * np.sin(th), np.full_like(t, 1.5), 0.8 * np.cos(th)], axis=1)
+    u = offset_uncertainty(pairs_of(t, circle, b_to_a, seed), b_to_a)
+    assert u is not None and not u.determined
+    u8 = 2 * np.pi * t / 3.0 + heading  # the whole eight in the 3 s, its size by the pace
+    size = 0.6 * speed
+    eight = np.stack([size * np.sin(u8), np.full_like(t, 1.5), size * np.sin(2 * u8)], axis=1)
+    u = offset_uncertainty(pairs_of(t, eight, b_to_a, seed), b_to_a)
+    assert u is not None and u.determined
+
+
+def test_a_rival_optimum_that_fits_as_well_is_named() -> None:
+    best = ScoredOffset(0, 0.020, 0.002, 90)
+    same_optimum = ScoredOffset(50_000_000, 0.020, 0.002, 90)
+    worse = ScoredOffset(3 * 1_000_000_000, 0.040, 0.030, 90)
+    assert rival(best, [best, same_optimum, worse], 120e6) is None
+    close = ScoredOffset(-2 * 1_000_000_000, 0.022, 0.002, 80)
+    why = rival(best, [best, worse, close], 120e6)
+    assert why is not None and "-2.00 s" in why
+
+
+def test_loops_refuse_the_pair_that_no_closed_loop_confirms() -> None:
+    offsets = {"a": 0, "b": 400_000_000, "c": -1_300_000_000, "d": 2_000_000_000}
+
+    def edge(u: str, v: str, error_ns: int = 0) -> ClockEdge:
+        return ClockEdge(u, v, offsets[v] - offsets[u] + error_ns, 3e6)
+
+    good = [edge("a", "b"), edge("b", "c"), edge("a", "c", 4_000_000), edge("b", "d"),
+            edge("c", "d")]  # fmt: skip
+    assert loop_refusals(good) == {}
+    bad = edge("a", "d", 6 * 1_000_000_000)
+    refused = loop_refusals([*good, bad])
+    assert set(refused) == {frozenset("ad")}
+    assert "a-b-d" in refused[frozenset("ad")]
+    # A loop that does not close and no other loop: none of its pairs is confirmed.
+    lone = [edge("a", "b"), edge("b", "c"), edge("a", "c", 900_000_000)]
+    assert set(loop_refusals(lone)) == {frozenset("ab"), frozenset("bc"), frozenset("ac")}

@@ -1,0 +1,309 @@
+"""Whether a pair's overlap determines its clock offset (estimated clocks only).
+
+Without a shared time base each pair's clock offset comes from its own overlap
+(:mod:`~tracking.registration.pairing`). A short stretch of walking, nearly straight, fits
+several offsets equally well: along a straight line at constant speed a shift in time and a
+shift of the pose along the line are the same thing, and two straight stretches seconds apart
+match once one view is turned by 180 deg. Such a pair is placed seconds off in time and so
+metres off in space, and a chain through it carries the error to every sensor behind it. Three
+checks refuse such pairs, each from the data alone:
+
+**The offset's own uncertainty** (:func:`offset_uncertainty`): the residual
+``r_i = p_a(t_i) - (R p_b(t_i + d) + t)`` is linearised in the rotation, the translation and
+the offset ``d`` together (``dr/dd = -R v_b``, ``v_b`` the neck's velocity from a local
+quadratic over :data:`VELOCITY_S`), so that what the pose can absorb of a time shift is not
+counted as information on ``d``: along a straight line at constant speed a time shift is a
+translation, along a circle at constant speed a turn about its centre. Its covariance is the
+cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T) H^-1`` over
+:data:`~tracking.registration.clocks.BLOCKS` consecutive blocks of the walk (Liang & Zeger
+1986): blocks, not samples, because a walk's joint errors are correlated over seconds. Its
+95 % bound takes Student's t with ``BLOCKS - 1`` degrees of freedom, as every bound here (a
+spread from four blocks is itself uncertain). The pair is refused when that bound, times the
+person's walking speed, moves the person by more than the registration's own use limit
+(:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the limit of the degeneracy
+warning): such an offset does not place the person, whatever the fit's residual says.
+
+**A rival offset** (:func:`rival`): every candidate offset of the speed cross-correlation is
+refined locally and scored by the robust residual scale of its rigid fit, with the scale's
+standard error over the same blocks. The pair is refused when a candidate further from the
+chosen one than the time refinement reaches (a different optimum, not the same one) scores
+within the 95 % bound of the chosen one's own score: the overlap cannot tell the two offsets
+apart. (The rival's own spread is not added: a rival that fits some blocks and not others
+spreads widely *because* it is wrong.)
+
+**Loops** (:func:`loop_refusals`): offsets compose around a loop of pairs, ``o_ab + o_bc =
+o_ac``. For every triangle of registered pairs the closure is compared with its 95 % bound
+(the three offsets' uncertainties in quadrature, each at least the frame quantisation
+``T / sqrt(12)``: a frame's instant is known to one frame period). A pair in a triangle that
+does not close, and in none that does, is refused (repeated until no such pair is left); a
+pair in a closed triangle is confirmed by it.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Final
+
+import numpy as np
+import numpy.typing as npt
+from scipy.signal import savgol_coeffs, savgol_filter
+from scipy.stats import t as student_t
+
+from tracking.registration.capture import NeckTrack
+from tracking.registration.clocks import BLOCKS
+from tracking.registration.pairing import Pairs, pair, shifted
+from tracking.registration.quality import MAX_AT_PERSON_CI95_MM
+from tracking.registration.rigid import RigidFit, apply, fit, fit_robust
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Two-sided 95 % quantile of Student's t with ``BLOCKS - 1`` degrees of freedom: every
+#: standard error here is estimated from :data:`BLOCKS` blocks of the walk.
+Z95: Final = float(student_t.ppf(0.975, BLOCKS - 1))
+#: Nominal frame period (s) of the sensors (Kinect v2, Azure Kinect: 30 Hz).
+FRAME_S: Final = 1.0 / 30.0
+#: Span (s) of the local quadratic that gives the neck's velocity (the neck error's
+#: correlation time, :data:`~tracking.registration.quality.CORRELATED_SAMPLES`).
+VELOCITY_S: Final = 0.5
+
+
+@dataclass(frozen=True)
+class OffsetUncertainty:
+    """``sd_ns``: the offset's standard uncertainty with the pose free; ``speed_mps``: the
+    person's median speed over the overlap; ``at_person_mm``: the 95 % bound of the offset
+    times that speed (how far the offset's uncertainty moves the person)."""
+
+    sd_ns: float
+    speed_mps: float
+    at_person_mm: float
+
+    @property
+    def determined(self) -> bool:
+        return self.at_person_mm <= MAX_AT_PERSON_CI95_MM
+
+    def reason(self) -> str:
+        if not np.isfinite(self.sd_ns):
+            return (
+                "the overlap does not determine the clock offset: the walk the two views "
+                "share is a straight line at constant speed, along which a shift in time is a "
+                "shift of the pose; walk longer through both views, along curves"
+            )
+        return (
+            f"the overlap does not determine the clock offset: its 95 % bound "
+            f"+-{Z95 * self.sd_ns / 1e6:.0f} ms at {self.speed_mps:.2f} m/s walking moves the "
+            f"person by {self.at_person_mm:.0f} mm (limit {MAX_AT_PERSON_CI95_MM:.0f} mm); "
+            "walk longer through both views, along curves"
+        )
+
+
+def _skew(v: FloatArray) -> FloatArray:
+    """``(N, 3, 3)`` cross-product matrices of ``(N, 3)`` vectors."""
+    z = np.zeros(len(v))
+    return np.stack(
+        [
+            np.stack([z, -v[:, 2], v[:, 1]], axis=1),
+            np.stack([v[:, 2], z, -v[:, 0]], axis=1),
+            np.stack([-v[:, 1], v[:, 0], z], axis=1),
+        ],
+        axis=1,
+    )
+
+
+def offset_uncertainty(
+    pairs: Pairs, b_to_a: FloatArray, *, blocks: int = BLOCKS
+) -> OffsetUncertainty | None:
+    """The clock offset's uncertainty of a registered pair (module docstring): ``pairs`` at
+    the chosen offset, ``b_to_a`` ``(4, 4)`` the pose. ``None`` when fewer than
+    ``4 * blocks`` paired samples lie in gap-free runs of :data:`VELOCITY_S` (no velocity)."""
+    t = pairs.t_ns.astype(np.float64) / 1e9
+    nb = pairs.neck_b
+    # The velocity from a local quadratic over VELOCITY_S of each gap-free run: a raw
+    # difference of noisy necks would lend the offset information it does not have.
+    cuts = np.flatnonzero(np.diff(t) >= 2.5 * FRAME_S) + 1
+    width = round(VELOCITY_S / FRAME_S) | 1
+    inner_l, v_l, gain_l = [], [], []
+    for run in np.split(np.arange(len(t)), cuts):
+        if len(run) < width:
+            continue
+        step = float(np.mean(np.diff(t[run])))
+        v_l.append(savgol_filter(nb[run], width, 2, deriv=1, delta=step, axis=0))
+        inner_l.append(run)
+        # How much of a neck's white noise (per unit variance) the velocity carries.
+        coeffs = savgol_coeffs(width, 2, deriv=1, delta=step, use="dot")
+        gain_l.append(np.full(len(run), float(np.sum(coeffs**2))))
+    if not inner_l or sum(len(r) for r in inner_l) < 4 * blocks:
+        return None
+    inner = np.concatenate(inner_l)
+    v = np.concatenate(v_l)
+    gain = np.concatenate(gain_l)
+    r_ab, tr = b_to_a[:3, :3], b_to_a[:3, 3]
+    pb = nb[inner] @ r_ab.T + tr
+    res = pairs.neck_a[inner] - pb
+    eye = np.broadcast_to(-np.eye(3), (len(inner), 3, 3))
+    jac = np.concatenate([_skew(pb), eye, -(v @ r_ab.T)[:, :, None]], axis=2)  # (n, 3, 7)
+    h = np.einsum("nki,nkj->ij", jac, jac)
+    # Errors in the regressor: the velocity's own noise would count as information on the
+    # offset (a noisy straight walk is not curved). Its expected share is removed, b's neck
+    # noise taken as half the residual's variance (both views alike).
+    noise_var = float(np.mean(np.sum(res**2, axis=1))) / 6.0
+    h[6, 6] -= 3.0 * noise_var * float(np.sum(gain))
+    edges = np.quantile(pairs.t_ns[inner], np.linspace(0.0, 1.0, blocks + 1))
+    block = np.clip(np.searchsorted(edges, pairs.t_ns[inner], side="right") - 1, 0, blocks - 1)
+    g = np.stack([np.einsum("nki,nk->i", jac[block == k], res[block == k]) for k in range(blocks)])
+    g = g - g.mean(axis=0)
+    speed = float(np.median(np.linalg.norm(v, axis=1)))
+    # The offset's information once the pose is profiled out (Schur complement): none when
+    # the pose absorbs every time shift (a straight walk at constant speed).
+    h_pose = h[:6, :6]
+    try:
+        schur = h[6, 6] - h[6, :6] @ np.linalg.solve(h_pose, h[:6, 6])
+        h_inv = np.linalg.inv(h)
+    except np.linalg.LinAlgError:
+        return OffsetUncertainty(float("inf"), speed, float("inf"))
+    if not schur > 1e-9 * abs(h[6, 6]):
+        return OffsetUncertainty(float("inf"), speed, float("inf"))
+    cov = h_inv @ (g.T @ g) @ h_inv * blocks / (blocks - 1)
+    sd_s = float(np.sqrt(max(cov[6, 6], 0.0)))
+    return OffsetUncertainty(sd_s * 1e9, speed, Z95 * sd_s * speed * 1000.0)
+
+
+@dataclass(frozen=True)
+class ScoredOffset:
+    """A candidate clock offset (ns) after local refinement, its fit's robust residual scale
+    (m) with the scale's standard error over blocks of the walk, and its paired samples."""
+
+    offset_ns: int
+    scale_m: float
+    scale_sd_m: float
+    n_pairs: int
+
+
+def block_scale_sd(
+    t_ns: npt.NDArray[np.int64], residuals_m: FloatArray, blocks: int = BLOCKS
+) -> float:
+    """Standard error (m) of a robust residual scale (``1.4826 median |r|``) from its values
+    on ``blocks`` consecutive blocks of the walk (``inf`` with too few samples)."""
+    if len(t_ns) < 4 * blocks:
+        return float("inf")
+    edges = np.quantile(t_ns, np.linspace(0.0, 1.0, blocks + 1))
+    block = np.clip(np.searchsorted(edges, t_ns, side="right") - 1, 0, blocks - 1)
+    per = [1.4826 * float(np.median(residuals_m[block == k])) for k in range(blocks)]
+    return float(np.std(per, ddof=1) / np.sqrt(blocks))
+
+
+def rival(best: ScoredOffset, scored: list[ScoredOffset], reach_ns: float) -> str | None:
+    """Why the overlap cannot tell ``best`` from another optimum of ``scored`` (module
+    docstring), or ``None`` when it can. ``reach_ns``: how far the time refinement moves an
+    offset (candidates closer than that are the same optimum)."""
+    for c in sorted(scored, key=lambda s: s.scale_m):
+        if c is best or abs(c.offset_ns - best.offset_ns) <= reach_ns:
+            continue
+        if not np.isfinite(c.scale_m):
+            continue
+        bound = Z95 * best.scale_sd_m
+        if c.scale_m - best.scale_m <= bound:
+            return (
+                f"another clock offset fits as well: {c.offset_ns / 1e9:+.2f} s (residual "
+                f"scale {c.scale_m * 1000:.0f} mm) against the chosen "
+                f"{best.offset_ns / 1e9:+.2f} s ({best.scale_m * 1000:.0f} mm), within the "
+                f"chosen one's 95 % bound {bound * 1000:.0f} mm; walk longer through both "
+                "views, along curves"
+            )
+    return None
+
+
+@dataclass(frozen=True)
+class ClockEdge:
+    """A registered pair's clock offset for the loop check: b's clock reads ``t_a +
+    offset_ns``; ``sd_ns`` its standard uncertainty (``None``: unknown)."""
+
+    a: str
+    b: str
+    offset_ns: int
+    sd_ns: float | None
+
+
+def loop_refusals(edges: list[ClockEdge]) -> dict[frozenset[str], str]:
+    """The pairs the loops refuse (module docstring), ``{frozenset((a, b)): reason}``."""
+    quant_ns = FRAME_S / np.sqrt(12.0) * 1e9
+    by_pair: dict[frozenset[str], ClockEdge] = {frozenset((e.a, e.b)): e for e in edges}
+
+    def off(u: str, v: str) -> tuple[int, float]:
+        """v's clock minus u's (ns) and its variance."""
+        e = by_pair[frozenset((u, v))]
+        sd = max(e.sd_ns if e.sd_ns is not None else quant_ns, quant_ns)
+        return (e.offset_ns if (e.a, e.b) == (u, v) else -e.offset_ns), sd * sd
+
+    refused: dict[frozenset[str], str] = {}
+    nodes = sorted({n for e in edges for n in (e.a, e.b)})
+    while True:
+        live = {k for k in by_pair if k not in refused}
+        closed: dict[frozenset[str], list[str]] = {k: [] for k in live}
+        broken: dict[frozenset[str], list[str]] = {k: [] for k in live}
+        for u, v, w in itertools.combinations(nodes, 3):
+            sides = [frozenset((u, v)), frozenset((v, w)), frozenset((u, w))]
+            if not all(s in live for s in sides):
+                continue
+            (o1, v1), (o2, v2), (o3, v3) = off(u, v), off(v, w), off(u, w)
+            closure = o1 + o2 - o3
+            bound = Z95 * float(np.sqrt(v1 + v2 + v3))
+            text = f"{u}-{v}-{w} by {closure / 1e6:+.0f} ms (95 % bound {bound / 1e6:.0f} ms)"
+            for s in sides:
+                (closed if abs(closure) <= bound else broken)[s].append(text)
+        new = {k: b for k, b in broken.items() if b and not closed[k]}
+        if not new:
+            return refused
+        for k, b in new.items():
+            refused[k] = (
+                "its clock offset contradicts the loop(s) of pairs "
+                f"{'; '.join(b)}, and no loop that closes confirms it"
+            )
+
+
+def scored_candidates(
+    a: NeckTrack,
+    b: NeckTrack,
+    candidates: list[int],
+    *,
+    reach_ms: float,
+    min_pairs: int,
+    max_gap_ns: int,
+    seed: int = 0,
+) -> list[ScoredOffset]:
+    """Every candidate offset (ns) refined within +-``reach_ms`` (grid of 10 ms on the
+    least-squares residual, then a parabola) and scored by its robust fit (scale and the
+    scale's block standard error; ``inf`` with fewer than ``min_pairs`` pairs)."""
+    step = 10.0
+    deltas = np.arange(-reach_ms, reach_ms + 1e-9, step)
+    out: list[ScoredOffset] = []
+    for cand in candidates:
+        costs = np.full(len(deltas), np.inf)
+        for i, d in enumerate(deltas):
+            p = pair(a, shifted(b, cand + int(d * 1e6)), max_gap_ns=max_gap_ns)
+            if len(p) >= min_pairs:
+                t = fit(p.neck_b, p.neck_a, model="full")
+                costs[i] = float(np.mean(np.sum((p.neck_a - apply(t, p.neck_b)) ** 2, axis=1)))
+        if not np.isfinite(costs).any():
+            out.append(ScoredOffset(int(cand), float("inf"), float("inf"), 0))
+            continue
+        k = int(np.argmin(costs))
+        frac = 0.0
+        if 0 < k < len(deltas) - 1 and np.isfinite(costs[k - 1 : k + 2]).all():
+            y0, y1, y2 = costs[k - 1 : k + 2]
+            den = y0 - 2 * y1 + y2
+            frac = 0.5 * (y0 - y2) / den if den > 0 else 0.0
+        off = int(cand + round((deltas[k] + frac * step) * 1e6))
+        p = pair(a, shifted(b, off), max_gap_ns=max_gap_ns)
+        res = None
+        if len(p) >= min_pairs:
+            res = fit_robust(
+                p.neck_b, p.neck_a, model="full", threshold_m=0.15, iterations=100,
+                rng=np.random.default_rng(seed),
+            )  # fmt: skip
+        if not isinstance(res, RigidFit):
+            out.append(ScoredOffset(off, float("inf"), float("inf"), len(p)))
+            continue
+        sd = block_scale_sd(p.t_ns, res.residuals_m)
+        out.append(ScoredOffset(off, res.scale_m, sd, len(p)))
+    return out
