@@ -18,10 +18,11 @@ cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T) H^-1`` over
 :data:`~tracking.registration.clocks.BLOCKS` consecutive blocks of the walk (Liang & Zeger
 1986): blocks, not samples, because a walk's joint errors are correlated over seconds. Its
 95 % bound takes Student's t with ``BLOCKS - 1`` degrees of freedom, as every bound here (a
-spread from four blocks is itself uncertain). The pair is refused when that bound, times the
-person's walking speed, moves the person by more than the registration's own use limit
-(:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the limit of the degeneracy
-warning): such an offset does not place the person, whatever the fit's residual says.
+spread from four blocks is itself uncertain). The pair is refused when that bound exceeds the
+reach of the time refinement (the offset is then one of many optima, not determined); when it
+is within it but, times the person's walking speed, moves the person by more than the
+registration's use limit (:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the
+limit of the degeneracy warning), the pair is kept with a warning.
 
 **A rival offset** (:func:`rival`): every candidate offset of the speed cross-correlation is
 refined locally and scored by the robust residual scale of its rigid fit, with the scale's
@@ -78,22 +79,35 @@ class OffsetUncertainty:
     speed_mps: float
     at_person_mm: float
 
+    def determined(self, reach_ns: float) -> bool:
+        """Whether the offset's 95 % bound lies within ``reach_ns``, how far the time
+        refinement searches: beyond it the optimum found is one of many."""
+        return Z95 * self.sd_ns <= reach_ns
+
     @property
-    def determined(self) -> bool:
+    def usable(self) -> bool:
+        """Whether the offset's uncertainty moves the person by no more than the use limit."""
         return self.at_person_mm <= MAX_AT_PERSON_CI95_MM
 
-    def reason(self) -> str:
+    def reason(self, reach_ns: float) -> str:
         if not np.isfinite(self.sd_ns):
             return (
                 "the overlap does not determine the clock offset: the walk the two views "
-                "share is a straight line at constant speed, along which a shift in time is a "
-                "shift of the pose; walk longer through both views, along curves"
+                "share is a straight line or a circle at constant pace, along which a shift in "
+                "time is a shift of the pose; walk longer through both views, a figure of eight"
             )
         return (
             f"the overlap does not determine the clock offset: its 95 % bound "
-            f"+-{Z95 * self.sd_ns / 1e6:.0f} ms at {self.speed_mps:.2f} m/s walking moves the "
-            f"person by {self.at_person_mm:.0f} mm (limit {MAX_AT_PERSON_CI95_MM:.0f} mm); "
-            "walk longer through both views, along curves"
+            f"+-{Z95 * self.sd_ns / 1e6:.0f} ms exceeds the +-{reach_ns / 1e6:.0f} ms the "
+            f"time refinement searches (at {self.speed_mps:.2f} m/s walking it moves the person "
+            f"by {self.at_person_mm:.0f} mm); walk longer through both views, a figure of eight"
+        )
+
+    def warning(self) -> str:
+        return (
+            f"the clock offset's 95 % bound +-{Z95 * self.sd_ns / 1e6:.0f} ms moves the person "
+            f"by {self.at_person_mm:.0f} mm at {self.speed_mps:.2f} m/s (over "
+            f"{MAX_AT_PERSON_CI95_MM:.0f} mm): walk longer through both views, a figure of eight"
         )
 
 
@@ -122,12 +136,13 @@ def offset_uncertainty(
     # difference of noisy necks would lend the offset information it does not have.
     cuts = np.flatnonzero(np.diff(t) >= 2.5 * FRAME_S) + 1
     width = round(VELOCITY_S / FRAME_S) | 1
-    inner_l, v_l, gain_l = [], [], []
+    inner_l, v_l, gain_l, rough_l = [], [], [], []
     for run in np.split(np.arange(len(t)), cuts):
         if len(run) < width:
             continue
         step = float(np.mean(np.diff(t[run])))
         v_l.append(savgol_filter(nb[run], width, 2, deriv=1, delta=step, axis=0))
+        rough_l.append(np.diff(nb[run], n=2, axis=0))
         inner_l.append(run)
         # How much of a neck's white noise (per unit variance) the velocity carries.
         coeffs = savgol_coeffs(width, 2, deriv=1, delta=step, use="dot")
@@ -137,6 +152,9 @@ def offset_uncertainty(
     inner = np.concatenate(inner_l)
     v = np.concatenate(v_l)
     gain = np.concatenate(gain_l)
+    # b's white neck noise per axis from the second differences of its own track (6 times the
+    # variance of a white noise; a walk's own motion barely enters them at 30 Hz).
+    noise_var = float(np.mean(np.concatenate(rough_l) ** 2)) / 6.0
     r_ab, tr = b_to_a[:3, :3], b_to_a[:3, 3]
     pb = nb[inner] @ r_ab.T + tr
     res = pairs.neck_a[inner] - pb
@@ -144,9 +162,7 @@ def offset_uncertainty(
     jac = np.concatenate([_skew(pb), eye, -(v @ r_ab.T)[:, :, None]], axis=2)  # (n, 3, 7)
     h = np.einsum("nki,nkj->ij", jac, jac)
     # Errors in the regressor: the velocity's own noise would count as information on the
-    # offset (a noisy straight walk is not curved). Its expected share is removed, b's neck
-    # noise taken as half the residual's variance (both views alike).
-    noise_var = float(np.mean(np.sum(res**2, axis=1))) / 6.0
+    # offset (a noisy straight walk is not curved); its expected share is removed.
     h[6, 6] -= 3.0 * noise_var * float(np.sum(gain))
     edges = np.quantile(pairs.t_ns[inner], np.linspace(0.0, 1.0, blocks + 1))
     block = np.clip(np.searchsorted(edges, pairs.t_ns[inner], side="right") - 1, 0, blocks - 1)

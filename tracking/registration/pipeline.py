@@ -104,6 +104,10 @@ Progress = Callable[[str], None]
 
 #: Fewest time pairs (2 s at 30 Hz) for a pair of sensors to count as overlapping.
 MIN_PAIRS: Final = 60
+#: Peaks of the speed correlation scored as clock offsets (``clock=estimate``): over an overlap
+#: of a few seconds the true offset can rank as low as tenth (simulated ``workshop-6``), and a
+#: rival optimum the checks of :mod:`~tracking.registration.offsets` must see is as likely.
+OFFSET_CANDIDATES: Final = 12
 
 
 @dataclass(frozen=True)
@@ -309,7 +313,7 @@ def register_pair(
     scored: list[ScoredOffset] = []
     best: ScoredOffset | None = None
     if config.clock is ClockMode.estimate:
-        cands = offset_candidates(a, b, max_offset_s=config.max_offset_s)
+        cands = offset_candidates(a, b, max_offset_s=config.max_offset_s, n_peaks=OFFSET_CANDIDATES)
         scored = scored_candidates(
             a, b, cands, reach_ms=config.refine_window_ms, min_pairs=config.min_pairs,
             max_gap_ns=config.max_gap_ns, seed=config.seed,
@@ -362,18 +366,20 @@ def _check_offset(
             for c in scored
         ],
     }  # fmt: skip
-    why = (
-        "the overlap gives no velocity to determine the clock offset from"
-        if unc is None
-        else None
-        if unc.determined
-        else unc.reason()
-    )
-    # Candidates closer than twice the refinement's reach may have converged on one optimum.
-    why = why or rival(best, scored, 2 * config.refine_window_ms * 1e6)
-    if why is not None:
-        return PairFailed(res.sensor_a, res.sensor_b, why, len(res.pairs), refused=True)
-    q = replace(res.quality, extra={**res.quality.extra, "clock_offset": doc})
+    reach_ns = config.refine_window_ms * 1e6
+    if unc is None:
+        why: str | None = "the overlap gives no velocity to determine the clock offset from"
+    elif not unc.determined(reach_ns):
+        why = unc.reason(reach_ns)
+    else:
+        # Candidates closer than twice the refinement's reach may share one optimum.
+        why = rival(best, scored, 2 * reach_ns)
+    if why is not None or unc is None:
+        return PairFailed(res.sensor_a, res.sensor_b, str(why), len(res.pairs), refused=True)
+    q = res.quality
+    q = replace(q, extra={**q.extra, "clock_offset": doc})
+    if not unc.usable:
+        q = replace(q, degenerate=True, warnings=(*q.warnings, unc.warning()))
     return replace(res, quality=q)
 
 

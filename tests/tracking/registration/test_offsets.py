@@ -120,18 +120,18 @@ def test_the_offset_of_a_straight_walk_or_a_circle_is_not_determined_and_of_an_e
     d = np.array([np.sin(heading), 0.0, np.cos(heading)])
     straight = np.array([0.0, 1.5, 0.0]) + speed * t[:, None] * d
     u = offset_uncertainty(pairs_of(t, straight, b_to_a, seed), b_to_a)
-    assert u is not None and not u.determined
+    assert u is not None and not u.determined(60e6)
     # A circle at constant speed is no better (a time shift is a turn about its centre); a
     # figure of eight, whose curvature changes sign, determines the offset.
     th = speed * t / 0.8 + heading
     circle = np.stack([0.8 * np.sin(th), np.full_like(t, 1.5), 0.8 * np.cos(th)], axis=1)
     u = offset_uncertainty(pairs_of(t, circle, b_to_a, seed), b_to_a)
-    assert u is not None and not u.determined
+    assert u is not None and not u.determined(60e6)
     u8 = 2 * np.pi * t / 3.0 + heading  # the whole eight in the 3 s, its size by the pace
     size = 0.6 * speed
     eight = np.stack([size * np.sin(u8), np.full_like(t, 1.5), size * np.sin(2 * u8)], axis=1)
     u = offset_uncertainty(pairs_of(t, eight, b_to_a, seed), b_to_a)
-    assert u is not None and u.determined
+    assert u is not None and u.determined(60e6) and u.usable
 
 
 def test_a_rival_optimum_that_fits_as_well_is_named() -> None:
