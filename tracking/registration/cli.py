@@ -174,7 +174,8 @@ def pair_warnings(reg: Registration) -> list[str]:
         if isinstance(r, PairRegistration):
             out += [f"{r.sensor_a}-{r.sensor_b}: {w}" for w in r.quality.warnings]
         else:
-            out.append(f"{r.sensor_a}-{r.sensor_b}: not registered: {r.reason}")
+            what = "refused" if r.refused else "not registered"
+            out.append(f"{r.sensor_a}-{r.sensor_b}: {what}: {r.reason}")
     return out
 
 

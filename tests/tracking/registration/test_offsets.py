@@ -3,6 +3,8 @@ through the pairs that determine theirs."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -12,6 +14,7 @@ from tests.tracking.registration.synthetic import look_at, stream
 from tracking.body import N_JOINTS, Joint
 from tracking.errors import ErgotrackError
 from tracking.recording import Recording, SensorInfo
+from tracking.registration import load_extrinsics, save_extrinsics
 from tracking.registration.offsets import (
     ClockEdge,
     ScoredOffset,
@@ -65,7 +68,9 @@ def short_overlap_rig() -> Recording:
     return Recording(sensors=tuple(SensorInfo(s) for s in POSES), streams=streams)
 
 
-def test_a_short_straight_overlap_is_refused_and_the_chain_goes_through_good_pairs() -> None:
+def test_a_short_straight_overlap_is_refused_and_the_chain_goes_through_good_pairs(
+    tmp_path: Path,
+) -> None:
     reg = register(short_overlap_rig(), RegistrationConfig(clock=ClockMode.estimate))
     refused = {frozenset((r.sensor_a, r.sensor_b)): r.reason for r in reg.refused}
     assert set(refused) == {frozenset("ac")}
@@ -76,6 +81,8 @@ def test_a_short_straight_overlap_is_refused_and_the_chain_goes_through_good_pai
     assert doc[0]["reason"] == refused[frozenset("ac")]
     failed = [p for p in reg.extrinsics.pairs if p.get("refused")]
     assert [(p["sensor_a"], p["sensor_b"]) for p in failed] == [("a", "c")]
+    save_extrinsics(tmp_path / "x.json", reg.extrinsics)
+    assert load_extrinsics(tmp_path / "x.json").method["refused_pairs"] == doc
     assert reg.chains["c"].path == ("c", "b", "a")
     cam_to_world = reg.extrinsics.cam_to_world()
     for sid in "bc":
