@@ -22,7 +22,9 @@ spread from four blocks is itself uncertain). The pair is refused when that boun
 reach of the time refinement (the offset is then one of many optima, not determined); when it
 is within it but, times the person's walking speed, moves the person by more than the
 registration's use limit (:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the
-limit of the degeneracy warning), the pair is kept with a warning.
+limit of the degeneracy warning), the pair is kept with a warning. The correction for the
+velocity's noise is an expectation: a noisy straight walk at a slow pace (0.5 m/s) can still
+pass this check by chance; the two checks below are the safeguard there.
 
 **A rival offset** (:func:`rival`): every candidate offset of the speed cross-correlation is
 refined locally and scored by the robust residual scale of its rigid fit, with the scale's
@@ -61,7 +63,7 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Two-sided 95 % quantile of Student's t with ``BLOCKS - 1`` degrees of freedom: every
 #: standard error here is estimated from :data:`BLOCKS` blocks of the walk.
-Z95: Final = float(student_t.ppf(0.975, BLOCKS - 1))
+T95: Final = float(student_t.ppf(0.975, BLOCKS - 1))
 #: Nominal frame period (s) of the sensors (Kinect v2, Azure Kinect: 30 Hz).
 FRAME_S: Final = 1.0 / 30.0
 #: Span (s) of the local quadratic that gives the neck's velocity (the neck error's
@@ -82,7 +84,7 @@ class OffsetUncertainty:
     def determined(self, reach_ns: float) -> bool:
         """Whether the offset's 95 % bound lies within ``reach_ns``, how far the time
         refinement searches: beyond it the optimum found is one of many."""
-        return Z95 * self.sd_ns <= reach_ns
+        return T95 * self.sd_ns <= reach_ns
 
     @property
     def usable(self) -> bool:
@@ -98,14 +100,14 @@ class OffsetUncertainty:
             )
         return (
             f"the overlap does not determine the clock offset: its 95 % bound "
-            f"+-{Z95 * self.sd_ns / 1e6:.0f} ms exceeds the +-{reach_ns / 1e6:.0f} ms the "
+            f"+-{T95 * self.sd_ns / 1e6:.0f} ms exceeds the +-{reach_ns / 1e6:.0f} ms the "
             f"time refinement searches (at {self.speed_mps:.2f} m/s walking it moves the person "
             f"by {self.at_person_mm:.0f} mm); walk longer through both views, a figure of eight"
         )
 
     def warning(self) -> str:
         return (
-            f"the clock offset's 95 % bound +-{Z95 * self.sd_ns / 1e6:.0f} ms moves the person "
+            f"the clock offset's 95 % bound +-{T95 * self.sd_ns / 1e6:.0f} ms moves the person "
             f"by {self.at_person_mm:.0f} mm at {self.speed_mps:.2f} m/s (over "
             f"{MAX_AT_PERSON_CI95_MM:.0f} mm): walk longer through both views, a figure of eight"
         )
@@ -181,7 +183,7 @@ def offset_uncertainty(
         return OffsetUncertainty(float("inf"), speed, float("inf"))
     cov = h_inv @ (g.T @ g) @ h_inv * blocks / (blocks - 1)
     sd_s = float(np.sqrt(max(cov[6, 6], 0.0)))
-    return OffsetUncertainty(sd_s * 1e9, speed, Z95 * sd_s * speed * 1000.0)
+    return OffsetUncertainty(sd_s * 1e9, speed, T95 * sd_s * speed * 1000.0)
 
 
 @dataclass(frozen=True)
@@ -217,7 +219,7 @@ def rival(best: ScoredOffset, scored: list[ScoredOffset], reach_ns: float) -> st
             continue
         if not np.isfinite(c.scale_m):
             continue
-        bound = Z95 * best.scale_sd_m
+        bound = T95 * best.scale_sd_m
         if c.scale_m - best.scale_m <= bound:
             return (
                 f"another clock offset fits as well: {c.offset_ns / 1e9:+.2f} s (residual "
@@ -263,7 +265,7 @@ def loop_refusals(edges: list[ClockEdge]) -> dict[frozenset[str], str]:
                 continue
             (o1, v1), (o2, v2), (o3, v3) = off(u, v), off(v, w), off(u, w)
             closure = o1 + o2 - o3
-            bound = Z95 * float(np.sqrt(v1 + v2 + v3))
+            bound = T95 * float(np.sqrt(v1 + v2 + v3))
             text = f"{u}-{v}-{w} by {closure / 1e6:+.0f} ms (95 % bound {bound / 1e6:.0f} ms)"
             for s in sides:
                 (closed if abs(closure) <= bound else broken)[s].append(text)
