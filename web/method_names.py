@@ -12,6 +12,7 @@ from typing import Any
 
 from web.i18n.catalog import N_
 from web.i18n.catalog import gettext as _
+from web.i18n.numbers import decimals_in, written
 
 #: The methods by their standard names.
 METHOD_NAMES = {
@@ -59,7 +60,7 @@ def item_words(method: str, item: str) -> str:
     ``trunk flexion (conditional)`` → "trunk flexion (conditional)", translated."""
     level = _LEVEL.match(item)
     if level:
-        return _("action level %(level)s or higher") % {"level": f"{float(level[2]):g}"}
+        return _("action level %(level)s or higher") % {"level": written(f"{float(level[2]):g}")}
     qualified = _QUALIFIED.match(item)
     if qualified:
         return f"{_(ITEM_WORDS.get(qualified[1], qualified[1]))} ({_(qualified[2])})"
@@ -99,18 +100,36 @@ ANGLE_WORDS = {
 }
 
 
+#: A count of the reach line ("1 of 2", ``web.assessments.values``).
+_COUNT = re.compile(r"^(\d+) of (\d+)$")
+#: An OWAS action category's head ("AC 2: ...", ``web.assessments.worksheets``).
+_CATEGORY = re.compile(r"^AC (\d)$")
+
+
 def value_words(value: object) -> str:
     """A stored verdict in the user's language: a whole catalogue entry ("agree"), or a
     label with its words after a colon ("3: investigation and change soon", "AC 2: ...",
     "green (0–25): low risk, no action"), each part translated; anything else as it is."""
+    from web.stations.task_words import tasks_line_words
+
+    if isinstance(value, float):
+        return written(str(value))
     text = str(value)
     whole = _(text)
     if whole != text:
         return whole
+    count = _COUNT.match(text)
+    if count:
+        return _("%(k)s of %(n)s") % {"k": count[1], "n": count[2]}
+    tasks = tasks_line_words(text)
+    if tasks is not None:
+        return tasks
     head, sep, tail = text.partition(": ")
     if sep:
-        return f"{_(head)}: {_(tail)}"
-    return text
+        category = _CATEGORY.match(head)
+        head = _("AC %(n)s") % {"n": category[1]} if category else _(head)
+        return f"{head}: {_(tail)}"
+    return decimals_in(text)
 
 
 _FUSED = re.compile(

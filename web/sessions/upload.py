@@ -28,6 +28,7 @@ from starlette.requests import Request
 
 from web.auth.security import same_token
 from web.errors import Forbidden, Invalid, TooLarge
+from web.i18n.catalog import gettext as _
 
 if TYPE_CHECKING:  # a typed dict the library declares for type checkers only
     from python_multipart.multipart import MultipartCallbacks
@@ -93,7 +94,7 @@ class _Reader:
     def on_header_value(self, data: bytes, start: int, end: int) -> None:
         self._header_value += data[start:end]
         if len(self._header_value) > FIELD_MAX_BYTES:
-            raise Invalid("a part's header of the form is too long")
+            raise Invalid(_("a part's header of the form is too long"))
 
     def on_header_end(self) -> None:
         if self._header_name.lower() == b"content-disposition":
@@ -101,31 +102,34 @@ class _Reader:
         self._header_name, self._header_value = b"", b""
 
     def on_headers_finished(self) -> None:
-        _, options = parse_options_header(self._disposition)
+        _value, options = parse_options_header(self._disposition)
         name = options.get(b"name")
         if name is None:
-            raise Invalid("a part of the form has no name (Content-Disposition)")
+            raise Invalid(_("a part of the form has no name (Content-Disposition)"))
         self._name = name.decode("utf-8", "replace")
         if b"filename" not in options:
             if len(self.form.fields) >= MAX_FIELDS:
-                raise Invalid(f"the form has more than {MAX_FIELDS} fields")
+                raise Invalid(_("the form has more than %(n)s fields") % {"n": MAX_FIELDS})
             return
         if self._name != self.file_field:
             raise Invalid(
-                f"unexpected file field {self._name!r}: the recording goes in {self.file_field!r}",
-                errors=[{"loc": self._name, "msg": "unexpected file"}],
+                _("unexpected file field '%(name)s': the recording goes in '%(field)s'")
+                % {"name": self._name, "field": self.file_field},
+                errors=[{"loc": self._name, "msg": _("unexpected file")}],
             )
         if self._out is not None or self.file_done:
             raise Invalid(
-                "send one recording per import",
-                errors=[{"loc": self.file_field, "msg": "more than one file"}],
+                _("send one recording per import"),
+                errors=[{"loc": self.file_field, "msg": _("more than one file")}],
             )
         if self.csrf_token is not None and not same_token(
             self.form.fields.get("csrf_token"), self.csrf_token
         ):
             raise Forbidden(
-                "missing or wrong CSRF token (it must come before the file): reload the page "
-                "and send the form again"
+                _(
+                    "missing or wrong CSRF token (it must come before the file): reload the "
+                    "page and send the form again"
+                )
             )
         self._filename = options[b"filename"].decode("utf-8", "replace")
         fd, path = tempfile.mkstemp(prefix=".upload-", suffix=".tmp", dir=self.folder)
@@ -136,7 +140,8 @@ class _Reader:
         if self._out is None:
             if len(self._value) + end - start > FIELD_MAX_BYTES:
                 raise Invalid(
-                    f"the form field {self._name!r} is longer than {FIELD_MAX_BYTES >> 10} KiB",
+                    _("the form field '%(name)s' is longer than %(kib)s KiB")
+                    % {"name": self._name, "kib": FIELD_MAX_BYTES >> 10},
                     errors=[{"loc": self._name or "", "msg": "too long"}],
                 )
             self._value += data[start:end]
@@ -144,9 +149,12 @@ class _Reader:
         self._size += end - start
         if self._size > self.max_file_bytes:
             raise TooLarge(
-                f"the file is larger than the import limit of {self.max_file_bytes >> 20} MiB "
-                "(ERGOTRACK_UPLOAD_MAX_MB); nothing was stored",
-                errors=[{"loc": self.file_field, "msg": "too large"}],
+                _(
+                    "the file is larger than the import limit of %(mib)s MiB "
+                    "(ERGOTRACK_UPLOAD_MAX_MB); nothing was stored"
+                )
+                % {"mib": self.max_file_bytes >> 20},
+                errors=[{"loc": self.file_field, "msg": _("too large")}],
             )
         self.pending.append(data[start:end])
 
@@ -226,8 +234,8 @@ async def stream_form(
     boundary = options.get(b"boundary")
     if ctype != b"multipart/form-data" or not boundary:
         raise Invalid(
-            "an import is sent as multipart/form-data (with its boundary), got "
-            f"{request.headers.get('content-type') or 'no Content-Type'!r}"
+            _("an import is sent as multipart/form-data (with its boundary), got %(type)s")
+            % {"type": repr(request.headers.get("content-type") or "no Content-Type")}
         )
     folder.mkdir(parents=True, exist_ok=True)
     csrf_token = getattr(request.state, "csrf_in_stream", None)
@@ -241,12 +249,14 @@ async def stream_form(
         parser.finalize()
         if reader.writing:
             raise Invalid(
-                "the form ended inside its file: the upload was cut off",
-                errors=[{"loc": file_field, "msg": "incomplete"}],
+                _("the form ended inside its file: the upload was cut off"),
+                errors=[{"loc": file_field, "msg": _("incomplete")}],
             )
     except FormParserError as exc:
         reader.discard()
-        raise Invalid(f"the form is not well-formed multipart data ({exc})") from None
+        raise Invalid(
+            _("the form is not well-formed multipart data (%(why)s)") % {"why": exc}
+        ) from None
     except BaseException:
         reader.discard()
         raise
