@@ -279,6 +279,21 @@ def loop_refusals(edges: list[ClockEdge]) -> dict[frozenset[str], str]:
             )
 
 
+def grid_minimum(grid: npt.NDArray[np.float64], costs: npt.NDArray[np.float64]) -> float | None:
+    """Where ``costs`` (over the evenly spaced ``grid``, ``inf`` where not defined) is least:
+    the grid point, moved to the vertex of the parabola through it and its two neighbours
+    when both are finite and the parabola opens upwards; ``None`` when no cost is finite."""
+    if not np.isfinite(costs).any():
+        return None
+    k = int(np.argmin(costs))
+    frac = 0.0
+    if 0 < k < len(grid) - 1 and np.isfinite(costs[k - 1 : k + 2]).all():
+        y0, y1, y2 = costs[k - 1 : k + 2]
+        den = y0 - 2 * y1 + y2
+        frac = 0.5 * (y0 - y2) / den if den > 0 else 0.0
+    return float(grid[k] + frac * (grid[1] - grid[0]))
+
+
 def scored_candidates(
     a: NeckTrack,
     b: NeckTrack,
@@ -302,16 +317,11 @@ def scored_candidates(
             if len(p) >= min_pairs:
                 t = fit(p.neck_b, p.neck_a, model="full")
                 costs[i] = float(np.mean(np.sum((p.neck_a - apply(t, p.neck_b)) ** 2, axis=1)))
-        if not np.isfinite(costs).any():
+        best_ms = grid_minimum(deltas, costs)
+        if best_ms is None:
             out.append(ScoredOffset(int(cand), float("inf"), float("inf"), 0))
             continue
-        k = int(np.argmin(costs))
-        frac = 0.0
-        if 0 < k < len(deltas) - 1 and np.isfinite(costs[k - 1 : k + 2]).all():
-            y0, y1, y2 = costs[k - 1 : k + 2]
-            den = y0 - 2 * y1 + y2
-            frac = 0.5 * (y0 - y2) / den if den > 0 else 0.0
-        off = int(cand + round((deltas[k] + frac * step) * 1e6))
+        off = int(cand + round(best_ms * 1e6))
         p = pair(a, shifted(b, off), max_gap_ns=max_gap_ns)
         res = None
         if len(p) >= min_pairs:

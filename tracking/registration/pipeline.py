@@ -61,6 +61,7 @@ from tracking.registration.icp import neck_icp, refine
 from tracking.registration.offsets import (
     ClockEdge,
     ScoredOffset,
+    grid_minimum,
     loop_refusals,
     offset_uncertainty,
     rival,
@@ -790,15 +791,8 @@ def _refine_offset(
         pa, pb = apply(frames.to_a, p.neck_a[sel]), apply(frames.to_b, p.neck_b[sel])
         t = fit(pb, pa, model=model, fit_height=fit_height)
         costs[i] = float(np.mean(np.sum((pa - apply(t, pb)) ** 2, axis=1)))
-    if not np.isfinite(costs).any():
-        return 0
-    k = int(np.argmin(costs))
-    frac = 0.0
-    if 0 < k < len(deltas) - 1 and np.isfinite(costs[k - 1 : k + 2]).all():
-        y0, y1, y2 = costs[k - 1 : k + 2]
-        den = y0 - 2 * y1 + y2
-        frac = 0.5 * (y0 - y2) / den if den > 0 else 0.0
-    return round((deltas[k] + frac * step_ms) * 1e6)
+    best_ms = grid_minimum(deltas, costs)
+    return 0 if best_ms is None else round(best_ms * 1e6)
 
 
 # -- the whole rig --------------------------------------------------------------------------

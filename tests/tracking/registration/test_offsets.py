@@ -18,6 +18,7 @@ from tracking.registration import load_extrinsics, save_extrinsics
 from tracking.registration.offsets import (
     ClockEdge,
     ScoredOffset,
+    grid_minimum,
     loop_refusals,
     offset_uncertainty,
     rival,
@@ -170,3 +171,19 @@ def test_loops_refuse_the_pair_that_no_closed_loop_confirms() -> None:
     # A loop that does not close and no other loop: none of its pairs is confirmed.
     lone = [edge("a", "b"), edge("b", "c"), edge("a", "c", 900_000_000)]
     assert set(loop_refusals(lone)) == {frozenset("ab"), frozenset("bc"), frozenset("ac")}
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    vertex=st.floats(-40.0, 40.0),
+    curvature=st.floats(0.01, 100.0),
+    floor=st.floats(0.0, 10.0),
+)
+def test_grid_minimum_finds_a_parabolas_vertex_between_grid_points(
+    vertex: float, curvature: float, floor: float
+) -> None:
+    grid = np.arange(-60.0, 60.0 + 1e-9, 5.0)
+    costs = curvature * (grid - vertex) ** 2 + floor
+    best = grid_minimum(grid, costs)
+    assert best is not None and abs(best - vertex) < 1e-6 * (1 + abs(vertex))
+    assert grid_minimum(grid, np.full_like(grid, np.inf)) is None
