@@ -11,20 +11,31 @@ checks refuse such pairs, each from the data alone:
 **The offset's own uncertainty** (:func:`offset_uncertainty`): the residual
 ``r_i = p_a(t_i) - (R p_b(t_i + d) + t)`` is linearised in the rotation, the translation and
 the offset ``d`` together (``dr/dd = -R v_b``, ``v_b`` the neck's velocity from a local
-quadratic over :data:`VELOCITY_S`), so that what the pose can absorb of a time shift is not
-counted as information on ``d``: along a straight line at constant speed a time shift is a
-translation, along a circle at constant speed a turn about its centre. Its covariance is the
-cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T) H^-1`` over
+quadratic over :data:`VELOCITY_S`, taken only where a whole window surrounds the sample: at a
+run's ends the quadratic extrapolates, and its bias on a curve would pass for information), so
+that what the pose can absorb of a time shift is not counted as information on ``d``: along a
+straight line at constant speed a time shift is a translation, along a circle at constant speed
+a turn about its centre. The velocity is noisy, and its noise would count as information (a
+noisy straight line is not straight). The noise's share is measured on the residual itself, in
+which the path is gone and both views' errors remain, whatever their kind (white, slowly
+varying, glitches, biases that change as the person turns): the same information computed from
+the residual's velocity, turned as the pose turns b's. It exceeds b's own share (it holds a's
+too); it is subtracted, and the offset counts as determined only when what is left exceeds
+:data:`SIGNAL_TO_NOISE` times it. A walk whose offset only its noise informs cannot get there:
+what is left is ``|y_b|^2 - |y_a - y_b|^2`` of the two views' independent noise contributions
+``y_a``, ``y_b``, which would have to point the same way within 18 deg in the many dimensions
+of a walk's velocity (on straight lines and circles under every simulated kind and level of
+error it stays below 0.5 times the share; a figure of eight of 3 s lies 70 times above it).
+The covariance is the cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T) H^-1`` over
 :data:`~tracking.registration.clocks.BLOCKS` consecutive blocks of the walk (Liang & Zeger
 1986): blocks, not samples, because a walk's joint errors are correlated over seconds. Its
 95 % bound takes Student's t with ``BLOCKS - 1`` degrees of freedom, as every bound here (a
-spread from four blocks is itself uncertain). The pair is refused when that bound exceeds the
-reach of the time refinement (the offset is then one of many optima, not determined); when it
-is within it but, times the person's walking speed, moves the person by more than the
-registration's use limit (:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the
-limit of the degeneracy warning), the pair is kept with a warning. The correction for the
-velocity's noise is an expectation: a noisy straight walk at a slow pace (0.5 m/s) can still
-pass this check by chance; the two checks below are the safeguard there.
+spread from four blocks is itself uncertain). The pair is refused when the offset is not
+determined or that bound exceeds the reach of the time refinement (the offset is then one of
+many optima); when it is within it but, times the person's walking speed, moves the person by
+more than the registration's use limit
+(:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the limit of the degeneracy
+warning), the pair is kept with a warning.
 
 **A rival offset** (:func:`rival`): every candidate offset of the speed cross-correlation is
 refined locally and scored by the robust residual scale of its rigid fit, with the scale's
@@ -50,7 +61,7 @@ from typing import Final
 
 import numpy as np
 import numpy.typing as npt
-from scipy.signal import savgol_coeffs, savgol_filter
+from scipy.signal import savgol_filter
 from scipy.stats import t as student_t
 
 from tracking.registration.capture import NeckTrack
@@ -69,6 +80,9 @@ FRAME_S: Final = 1.0 / 30.0
 #: Span (s) of the local quadratic that gives the neck's velocity (the neck error's
 #: correlation time, :data:`~tracking.registration.quality.CORRELATED_SAMPLES`).
 VELOCITY_S: Final = 0.5
+#: How many times the noise's share the offset's information must exceed it by (module
+#: docstring): a share that only the noise lends reaches it by chance in practice never.
+SIGNAL_TO_NOISE: Final = 10.0
 
 
 @dataclass(frozen=True)
@@ -95,8 +109,9 @@ class OffsetUncertainty:
         if not np.isfinite(self.sd_ns):
             return (
                 "the overlap does not determine the clock offset: the walk the two views "
-                "share is a straight line or a circle at constant pace, along which a shift in "
-                "time is a shift of the pose; walk longer through both views, a figure of eight"
+                "share is, within its noise, a straight line or a circle at constant pace, "
+                "along which a shift in time is a shift of the pose; walk longer through both "
+                "views, a figure of eight"
             )
         return (
             f"the overlap does not determine the clock offset: its 95 % bound "
@@ -131,56 +146,60 @@ def offset_uncertainty(
 ) -> OffsetUncertainty | None:
     """The clock offset's uncertainty of a registered pair (module docstring): ``pairs`` at
     the chosen offset, ``b_to_a`` ``(4, 4)`` the pose. ``None`` when fewer than
-    ``4 * blocks`` paired samples lie in gap-free runs of :data:`VELOCITY_S` (no velocity)."""
+    ``4 * blocks`` paired samples lie inside gap-free runs longer than :data:`VELOCITY_S`
+    (no velocity)."""
     t = pairs.t_ns.astype(np.float64) / 1e9
     nb = pairs.neck_b
-    # The velocity from a local quadratic over VELOCITY_S of each gap-free run: a raw
-    # difference of noisy necks would lend the offset information it does not have.
+    r_ab, tr = b_to_a[:3, :3], b_to_a[:3, 3]
+    # b's neck in a's frame and the residual at the pose (both views' noise, the path gone).
+    pb_all = nb @ r_ab.T + tr
+    res_all = pairs.neck_a - pb_all
+    # The velocities from a local quadratic over VELOCITY_S of each gap-free run, at the
+    # samples a whole window surrounds (at a run's ends the quadratic extrapolates, and its
+    # bias on a curve would pass for information).
     cuts = np.flatnonzero(np.diff(t) >= 2.5 * FRAME_S) + 1
     width = round(VELOCITY_S / FRAME_S) | 1
-    inner_l, v_l, gain_l, rough_l = [], [], [], []
+    half = width // 2
+    inner_l, v_l, dres_l = [], [], []
     for run in np.split(np.arange(len(t)), cuts):
-        if len(run) < width:
+        if len(run) < width + 2 * half:
             continue
         step = float(np.mean(np.diff(t[run])))
-        v_l.append(savgol_filter(nb[run], width, 2, deriv=1, delta=step, axis=0))
-        rough_l.append(np.diff(nb[run], n=2, axis=0))
-        inner_l.append(run)
-        # How much of a neck's white noise (per unit variance) the velocity carries.
-        coeffs = savgol_coeffs(width, 2, deriv=1, delta=step, use="dot")
-        gain_l.append(np.full(len(run), float(np.sum(coeffs**2))))
+        keep = slice(half, len(run) - half)
+        v_l.append(savgol_filter(pb_all[run], width, 2, deriv=1, delta=step, axis=0)[keep])
+        dres_l.append(savgol_filter(res_all[run], width, 2, deriv=1, delta=step, axis=0)[keep])
+        inner_l.append(run[keep])
     if not inner_l or sum(len(r) for r in inner_l) < 4 * blocks:
         return None
     inner = np.concatenate(inner_l)
     v = np.concatenate(v_l)
-    gain = np.concatenate(gain_l)
-    # b's white neck noise per axis from the second differences of its own track (6 times the
-    # variance of a white noise; a walk's own motion barely enters them at 30 Hz).
-    noise_var = float(np.mean(np.concatenate(rough_l) ** 2)) / 6.0
-    r_ab, tr = b_to_a[:3, :3], b_to_a[:3, 3]
-    pb = nb[inner] @ r_ab.T + tr
-    res = pairs.neck_a[inner] - pb
+    pb, res = pb_all[inner], res_all[inner]
     eye = np.broadcast_to(-np.eye(3), (len(inner), 3, 3))
-    jac = np.concatenate([_skew(pb), eye, -(v @ r_ab.T)[:, :, None]], axis=2)  # (n, 3, 7)
+    jac = np.concatenate([_skew(pb), eye, -v[:, :, None]], axis=2)  # (n, 3, 7)
     h = np.einsum("nki,nkj->ij", jac, jac)
-    # Errors in the regressor: the velocity's own noise would count as information on the
-    # offset (a noisy straight walk is not curved); its expected share is removed.
-    h[6, 6] -= 3.0 * noise_var * float(np.sum(gain))
+    speed = float(np.median(np.linalg.norm(v, axis=1)))
+    try:
+        coef = np.linalg.solve(h[:6, :6], h[:6, 6])
+    except np.linalg.LinAlgError:
+        return OffsetUncertainty(float("inf"), speed, float("inf"))
+    # The offset's information once the pose is profiled out (Schur complement): none when
+    # the pose absorbs every time shift (a straight walk at constant speed).
+    schur = h[6, 6] - h[6, :6] @ coef
+    # What of it is noise: the same for the residual's velocity (the views' noise and their
+    # disagreement, which no time shift aligns), turned as the pose turns b's velocity
+    # (-v = pb x coef[:3] - coef[3:] at best).
+    noise_v = np.concatenate(dres_l) - np.cross(coef[:3], res)
+    basis, _ = np.linalg.qr(jac[:, :, :6].reshape(-1, 6))
+    flat = noise_v.reshape(-1)
+    noise = float(flat @ flat - np.sum((basis.T @ flat) ** 2))
+    if not schur - noise > max(SIGNAL_TO_NOISE * noise, 1e-9 * h[6, 6]):
+        return OffsetUncertainty(float("inf"), speed, float("inf"))
+    h[6, 6] -= noise
+    h_inv = np.linalg.inv(h)
     edges = np.quantile(pairs.t_ns[inner], np.linspace(0.0, 1.0, blocks + 1))
     block = np.clip(np.searchsorted(edges, pairs.t_ns[inner], side="right") - 1, 0, blocks - 1)
     g = np.stack([np.einsum("nki,nk->i", jac[block == k], res[block == k]) for k in range(blocks)])
     g = g - g.mean(axis=0)
-    speed = float(np.median(np.linalg.norm(v, axis=1)))
-    # The offset's information once the pose is profiled out (Schur complement): none when
-    # the pose absorbs every time shift (a straight walk at constant speed).
-    h_pose = h[:6, :6]
-    try:
-        schur = h[6, 6] - h[6, :6] @ np.linalg.solve(h_pose, h[:6, 6])
-        h_inv = np.linalg.inv(h)
-    except np.linalg.LinAlgError:
-        return OffsetUncertainty(float("inf"), speed, float("inf"))
-    if not schur > 1e-9 * abs(h[6, 6]):
-        return OffsetUncertainty(float("inf"), speed, float("inf"))
     cov = h_inv @ (g.T @ g) @ h_inv * blocks / (blocks - 1)
     sd_s = float(np.sqrt(max(cov[6, 6], 0.0)))
     return OffsetUncertainty(sd_s * 1e9, speed, T95 * sd_s * speed * 1000.0)

@@ -3,27 +3,32 @@ through the pairs that determine theirs."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.signal import lfilter
 
 from tests.tracking.registration.synthetic import look_at, stream
-from tracking.body import N_JOINTS, Joint
+from tracking.body import N_JOINTS, Joint, JointSeries, TrackingState
 from tracking.errors import ErgotrackError
 from tracking.recording import Recording, SensorInfo
 from tracking.registration import load_extrinsics, save_extrinsics
+from tracking.registration.capture import NeckTrack
 from tracking.registration.offsets import (
     ClockEdge,
+    OffsetUncertainty,
     ScoredOffset,
     grid_minimum,
     loop_refusals,
     offset_uncertainty,
     rival,
 )
-from tracking.registration.pairing import ClockMode, Pairs
+from tracking.registration.pairing import ClockMode, pair
 from tracking.registration.pipeline import RegistrationConfig, register
 from tracking.registration.rigid import apply, as_transform, invert
 
@@ -108,41 +113,121 @@ def test_without_the_good_pairs_the_sensor_is_named_or_left_out() -> None:
     assert "does not determine the clock offset" in part.extrinsics.method["unlinked"]["c"]
 
 
-def pairs_of(t_s: np.ndarray, neck_world: np.ndarray, b_to_a: np.ndarray, seed: int) -> Pairs:
-    rng = np.random.default_rng(seed)
-    n = len(t_s)
-    a = np.full((n, N_JOINTS, 3), np.nan)
-    b = np.full((n, N_JOINTS, 3), np.nan)
-    a[:, Joint.Neck] = neck_world + rng.normal(0, 0.01, (n, 3))
-    b[:, Joint.Neck] = apply(invert(b_to_a), neck_world) + rng.normal(0, 0.01, (n, 3))
-    return Pairs((t_s * 1e9).astype(np.int64), a, b)
+@dataclass(frozen=True)
+class NeckNoise:
+    """A neck's errors as the simulator draws them (:mod:`tracking.sim.noise`), at levels up to
+    several times its defaults: white per axis (Gaussian or Student t with 3 degrees of
+    freedom), a slowly varying part (second-order low-pass, 0.6 s), glitches (2 frames, up to
+    60 mm per axis) and, when ``view_bias`` is not 0, a bias along a fixed direction of the
+    camera of ``view_bias * (8 + 22 |sin phi|)`` mm, ``phi`` between the walking direction and
+    the line of sight (the ``view-bias`` model; it changes as the person turns)."""
+
+    white_mm: float
+    heavy: bool
+    smooth_mm: float
+    glitch_rate: float
+    view_bias: float
+
+    def draw(
+        self, rng: np.random.Generator, world: np.ndarray, cam_to_world: np.ndarray
+    ) -> np.ndarray:
+        n = len(world)
+        if self.heavy:
+            e = rng.standard_t(3, (n, 3)) * self.white_mm / 1000 / np.sqrt(3.0)
+        else:
+            e = rng.normal(0, self.white_mm / 1000, (n, 3))
+        a = np.exp(-1 / (0.6 * 30))
+        x = rng.normal(size=(n + 200, 3))
+        smooth = lfilter([1 - a], [1, -a], lfilter([1 - a], [1, -a], x, axis=0), axis=0)[200:]
+        e += smooth / smooth.std() * self.smooth_mm / 1000
+        for i in np.flatnonzero(rng.random(n) < self.glitch_rate):
+            e[i : i + 2] += rng.uniform(-0.06, 0.06, 3)
+        if self.view_bias:
+            walk_dir = np.gradient(world, axis=0)
+            sight = world - cam_to_world[:3, 3]
+            cos = np.sum(walk_dir * sight, axis=1) / (
+                np.linalg.norm(walk_dir, axis=1) * np.linalg.norm(sight, axis=1) + 1e-12
+            )
+            size = self.view_bias * (8 + 22 * np.sqrt(np.clip(1 - cos**2, 0, 1))) / 1000
+            direction = rng.normal(size=3)
+            e += size[:, None] * direction / np.linalg.norm(direction)
+        return e
 
 
-# Walking pace: at a slow pace (0.5 m/s) a noisy straight line can pass the local check (its
-# noise leaves the offset some spurious information, and a slow pace moves the person less);
-# there the rival and loop checks are the safeguard.
-@settings(max_examples=20, deadline=None)
-@given(st.floats(0.8, 1.5), st.floats(-np.pi, np.pi), st.integers(0, 10_000))
+def track(
+    sid: str, world: Callable[[np.ndarray], np.ndarray], t_ns: np.ndarray,
+    cam_to_world: np.ndarray, noise: NeckNoise, rng: np.random.Generator,
+) -> NeckTrack:  # fmt: skip
+    """A sensor's neck track of the world path at the instants ``t_ns`` (30 Hz)."""
+    w = world(t_ns / 1e9)
+    pos = np.full((len(t_ns), N_JOINTS, 3), np.nan)
+    pos[:, Joint.Neck] = apply(invert(cam_to_world), w) + noise.draw(rng, w, cam_to_world)
+    states = np.zeros((len(t_ns), N_JOINTS), np.uint8)
+    states[:, Joint.Neck] = TrackingState.Tracked
+    orientations = np.full((len(t_ns), N_JOINTS, 4), np.nan)
+    return NeckTrack(sid, JointSeries(t_ns.astype(np.int64), pos, states, orientations), None)
+
+
+noises = st.builds(
+    NeckNoise,
+    white_mm=st.floats(0.5, 15.0),
+    heavy=st.booleans(),
+    smooth_mm=st.floats(0.0, 3.0),
+    glitch_rate=st.sampled_from([0.0, 0.004, 0.01]),
+    view_bias=st.one_of(st.just(0.0), st.floats(0.0, 1.5)),
+)
+
+
+# Every walking pace and the simulator's kinds of error at up to several times its levels, the
+# views sampled at different instants (b interpolated at a's, as the pipeline pairs them).
+@settings(max_examples=40, deadline=None)
+@given(
+    speed=st.floats(0.3, 1.5),
+    heading=st.floats(-np.pi, np.pi),
+    noise=noises,
+    phase_ns=st.one_of(st.just(0), st.integers(0, 33_333_332)),
+    seed=st.integers(0, 2**32 - 1),
+)
 def test_the_offset_of_a_straight_walk_or_a_circle_is_not_determined_and_of_an_eight_is(
-    speed: float, heading: float, seed: int
+    speed: float, heading: float, noise: NeckNoise, phase_ns: int, seed: int
 ) -> None:
+    rng = np.random.default_rng(seed)
     b_to_a = as_transform(np.eye(3), np.array([0.3, 0.0, 2.0]))
-    t = np.arange(0, 3.0, 1 / 30)
+    t_a = np.arange(0, 3 * SECOND, 33_333_333)
+    t_b = np.arange(-100_000_000 + phase_ns, 3 * SECOND + 100_000_000, 33_333_333)
     d = np.array([np.sin(heading), 0.0, np.cos(heading)])
-    straight = np.array([0.0, 1.5, 0.0]) + speed * t[:, None] * d
-    u = offset_uncertainty(pairs_of(t, straight, b_to_a, seed), b_to_a)
-    assert u is not None and not (u.determined(60e6) and u.usable)  # refused or warned
-    # A circle at constant speed is no better (a time shift is a turn about its centre); a
-    # figure of eight, whose curvature changes sign, determines the offset.
-    th = speed * t / 0.8 + heading
-    circle = np.stack([0.8 * np.sin(th), np.full_like(t, 1.5), 0.8 * np.cos(th)], axis=1)
-    u = offset_uncertainty(pairs_of(t, circle, b_to_a, seed), b_to_a)
-    assert u is not None and not (u.determined(60e6) and u.usable)  # refused or warned
-    u8 = 2 * np.pi * t / 3.0 + heading  # the whole eight in the 3 s, its size by the pace
-    size = 0.6 * speed
-    eight = np.stack([size * np.sin(u8), np.full_like(t, 1.5), size * np.sin(2 * u8)], axis=1)
-    u = offset_uncertainty(pairs_of(t, eight, b_to_a, seed), b_to_a)
-    assert u is not None and u.determined(60e6) and u.usable
+
+    def straight(t: np.ndarray) -> np.ndarray:
+        return np.array([0.0, 1.5, 0.0]) + speed * t[:, None] * d
+
+    def circle(t: np.ndarray) -> np.ndarray:
+        th = speed * t / 0.8 + heading
+        return np.stack([0.8 * np.sin(th), np.full_like(t, 1.5), 0.8 * np.cos(th)], axis=1)
+
+    def eight(t: np.ndarray) -> np.ndarray:
+        u = 2 * np.pi * t / 3.0 + heading  # the whole eight in the 3 s, its size by the pace
+        size = 0.6 * speed
+        return np.stack([size * np.sin(u), np.full_like(t, 1.5), size * np.sin(2 * u)], axis=1)
+
+    def uncertainty(world: Callable[[np.ndarray], np.ndarray]) -> OffsetUncertainty:
+        a = track("a", world, t_a, np.eye(4), noise, rng)
+        b = track("b", world, t_b, b_to_a, noise, rng)
+        u = offset_uncertainty(pair(a, b), b_to_a)
+        assert u is not None
+        return u
+
+    # Along a straight line at constant pace a time shift is a translation, along a circle a
+    # turn about its centre: whatever the noise lends the offset, it is not determined.
+    for world in (straight, circle):
+        u = uncertainty(world)
+        assert not u.determined(60e6) and not np.isfinite(u.sd_ns), world.__name__
+    # A figure of eight, whose curvature changes sign, informs it beyond its noise; it
+    # determines it within the use limit unless the views' biases change as the person turns
+    # (a small eight at a slow pace under such biases may be warned or refused).
+    u = uncertainty(eight)
+    assert np.isfinite(u.sd_ns), u
+    if not noise.view_bias:
+        assert u.determined(60e6) and u.usable, u
 
 
 def test_a_rival_optimum_that_fits_as_well_is_named() -> None:
