@@ -8,28 +8,28 @@ match once one view is turned by 180 deg. Such a pair is placed seconds off in t
 metres off in space, and a chain through it carries the error to every sensor behind it. Three
 checks refuse such pairs, each from the data alone:
 
-**The offset's own uncertainty** (:func:`offset_uncertainty`): the residual
-``r_i = p_a(t_i) - (R p_b(t_i + d) + t)`` is linearised in the rotation, the translation and
-the offset ``d`` together (``dr/dd = -R v_b``, ``v_b`` the neck's velocity from a local
-quadratic over :data:`VELOCITY_S`, taken only where a whole window surrounds the sample: at a
-run's ends the quadratic extrapolates, and its bias on a curve would pass for information), so
-that what the pose can absorb of a time shift is not counted as information on ``d``: along a
-straight line at constant speed a time shift is a translation, along a circle at constant speed
-a turn about its centre. The velocity is noisy, and its noise would count as information (a
-noisy straight line is not straight). The noise's share is measured on the residual itself, in
-which the path is gone and both views' errors remain, whatever their kind (white, slowly
-varying, glitches, biases that change as the person turns): the same information computed from
-the residual's velocity, turned as the pose turns b's. It exceeds b's own share (it holds a's
-too); it is subtracted, and the offset counts as determined only when what is left exceeds
-:data:`SIGNAL_TO_NOISE` times it. A walk whose offset only its noise informs cannot get there:
-what is left is ``|y_b|^2 - |y_a - y_b|^2`` of the two views' independent noise contributions
-``y_a``, ``y_b``, which would have to point the same way within 18 deg in the many dimensions
-of a walk's velocity (on straight lines and circles under every simulated kind and level of
-error it stays below 0.5 times the share; a figure of eight of 3 s lies 70 times above it).
-The covariance is the cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T) H^-1`` over
-:data:`~tracking.registration.clocks.BLOCKS` consecutive blocks of the walk (Liang & Zeger
-1986): blocks, not samples, because a walk's joint errors are correlated over seconds. Its
-95 % bound takes Student's t with ``BLOCKS - 1`` degrees of freedom, as every bound here (a
+**The offset's own uncertainty** (:func:`offset_uncertainty`): the residual ``r_i = p_a(t_i) -
+(R p_b(t_i + d) + t)`` is linearised in the rotation, the translation and the offset ``d``
+together (``dr/dd = -R v_b``, ``v_b`` the neck's velocity from a local quadratic over
+:data:`VELOCITY_S`, from centred windows only, narrower towards a run's ends and none narrower
+than :data:`MIN_HALF_WIDTH`: an off-centre window extrapolates, and its bias on a curve would
+pass for information), so that what the pose can absorb of a time shift is not counted as
+information on ``d``: along a straight line at constant speed a time shift is a translation,
+along a circle at constant speed a turn about its centre. The velocity is noisy, and its noise
+would count as information (a noisy straight line is not straight). The noise's share is
+measured on the residual itself, in which the path is gone and both views' errors remain,
+whatever their kind (white, slowly varying, glitches, biases that change as the person turns):
+the same information computed from the residual's velocity, turned as the pose turns b's. It
+exceeds b's own share (it holds a's too); it is subtracted, and the offset counts as determined
+only when what is left exceeds :data:`SIGNAL_TO_NOISE` times it. A walk whose offset only its
+noise informs cannot get there: what is left is ``|y_b|^2 - |y_a - y_b|^2`` of the two views'
+independent noise contributions ``y_a``, ``y_b``, which would have to point the same way within
+18 deg in the many dimensions of a walk's velocity (on straight lines and circles under every
+simulated kind and level of error it stays below 0.5 times the share; a figure of eight of 3 s
+lies 70 times above it). The covariance is the cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T)
+H^-1`` over :data:`~tracking.registration.clocks.BLOCKS` consecutive blocks of the walk (Liang
+& Zeger 1986): blocks, not samples, because a walk's joint errors are correlated over seconds.
+Its 95 % bound takes Student's t with ``BLOCKS - 1`` degrees of freedom, as every bound here (a
 spread from four blocks is itself uncertain). The pair is refused when the offset is not
 determined or that bound exceeds the reach of the time refinement (the offset is then one of
 many optima); when it is within it but, times the person's walking speed, moves the person by
@@ -61,7 +61,6 @@ from typing import Final
 
 import numpy as np
 import numpy.typing as npt
-from scipy.signal import savgol_filter
 from scipy.stats import t as student_t
 
 from tracking.registration.capture import NeckTrack
@@ -83,6 +82,12 @@ VELOCITY_S: Final = 0.5
 #: How many times the noise's share the offset's information must exceed it by (module
 #: docstring): a share that only the noise lends reaches it by chance in practice never.
 SIGNAL_TO_NOISE: Final = 10.0
+#: The narrowest centred window (half width, samples) a velocity is taken from (the samples
+#: nearer a run's ends are left out): a window's own bias on a curve grows with its width, and
+#: between this one and the widest it differs too little to pass for information (a circle
+#: under 1 mm of noise stays below 3 times its noise's share), while a walk between gaps
+#: keeps most of its samples.
+MIN_HALF_WIDTH: Final = 4
 
 
 @dataclass(frozen=True)
@@ -141,6 +146,29 @@ def _skew(v: FloatArray) -> FloatArray:
     )
 
 
+def centred_velocity(y: FloatArray, step_s: float) -> FloatArray:
+    """``(M, 3)`` velocity (per s) of ``y`` ``(M, 3)`` sampled every ``step_s`` s: at each
+    sample the slope of the least-squares line (the derivative of the local quadratic,
+    Savitzky-Golay) through the widest window centred on it that fits the run, at most
+    :data:`VELOCITY_S` wide; ``nan`` at the first and last sample. Centred windows only: at a
+    run's ends an off-centre window extrapolates, and its bias on a curve would pass for
+    information on the offset."""
+    m = len(y)
+    half = (round(VELOCITY_S / FRAME_S) | 1) // 2
+    i = np.arange(m)
+    k = np.minimum(np.minimum(i, m - 1 - i), half)
+    out = np.full((m, 3), np.nan)
+    for h in range(1, half + 1):
+        at = np.flatnonzero(k == h)
+        if not at.size:
+            continue
+        acc = np.zeros((len(at), 3))
+        for j in range(1, h + 1):
+            acc += j * (y[at + j] - y[at - j])
+        out[at] = acc / (2.0 * sum(j * j for j in range(1, h + 1)) * step_s)
+    return out
+
+
 def offset_uncertainty(
     pairs: Pairs, b_to_a: FloatArray, *, blocks: int = BLOCKS
 ) -> OffsetUncertainty | None:
@@ -154,20 +182,16 @@ def offset_uncertainty(
     # b's neck in a's frame and the residual at the pose (both views' noise, the path gone).
     pb_all = nb @ r_ab.T + tr
     res_all = pairs.neck_a - pb_all
-    # The velocities from a local quadratic over VELOCITY_S of each gap-free run, at the
-    # samples a whole window surrounds (at a run's ends the quadratic extrapolates, and its
-    # bias on a curve would pass for information).
+    # The velocities of each gap-free run from centred windows only (module docstring).
     cuts = np.flatnonzero(np.diff(t) >= 2.5 * FRAME_S) + 1
-    width = round(VELOCITY_S / FRAME_S) | 1
-    half = width // 2
     inner_l, v_l, dres_l = [], [], []
     for run in np.split(np.arange(len(t)), cuts):
-        if len(run) < width + 2 * half:
+        if len(run) < 2 * MIN_HALF_WIDTH + 1:
             continue
         step = float(np.mean(np.diff(t[run])))
-        keep = slice(half, len(run) - half)
-        v_l.append(savgol_filter(pb_all[run], width, 2, deriv=1, delta=step, axis=0)[keep])
-        dres_l.append(savgol_filter(res_all[run], width, 2, deriv=1, delta=step, axis=0)[keep])
+        keep = slice(MIN_HALF_WIDTH, len(run) - MIN_HALF_WIDTH)
+        v_l.append(centred_velocity(pb_all[run], step)[keep])
+        dres_l.append(centred_velocity(res_all[run], step)[keep])
         inner_l.append(run[keep])
     if not inner_l or sum(len(r) for r in inner_l) < 4 * blocks:
         return None
