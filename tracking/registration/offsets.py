@@ -24,18 +24,18 @@ exceeds b's own share (it holds a's too); it is subtracted, and the offset count
 only when what is left exceeds :data:`SIGNAL_TO_NOISE` times it. A walk whose offset only its
 noise informs cannot get there: what is left is ``|y_b|^2 - |y_a - y_b|^2`` of the two views'
 independent noise contributions ``y_a``, ``y_b``, which would have to point the same way within
-18 deg in the many dimensions of a walk's velocity (on straight lines and circles under every
-simulated kind and level of error it stays below 0.5 times the share; a figure of eight of 3 s
-lies 70 times above it). The covariance is the cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T)
-H^-1`` over :data:`~tracking.registration.clocks.BLOCKS` consecutive blocks of the walk (Liang
-& Zeger 1986): blocks, not samples, because a walk's joint errors are correlated over seconds.
-Its 95 % bound takes Student's t with ``BLOCKS - 1`` degrees of freedom, as every bound here (a
-spread from four blocks is itself uncertain). The pair is refused when the offset is not
-determined or that bound exceeds the reach of the time refinement (the offset is then one of
-many optima); when it is within it but, times the person's walking speed, moves the person by
-more than the registration's use limit
-(:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the limit of the degeneracy
-warning), the pair is kept with a warning.
+18 deg in the many dimensions of a walk's velocity (on 3 s straight lines and circles, every
+pace of 0.3-1.5 m/s, under every simulated kind of error at 1-15 mm it stays below 0.5 times
+the share, under 1 mm of noise below 3 times; a 3 s figure of eight lies over 70 times above
+it). The covariance is the cluster-robust sandwich ``H^-1 (sum_k g_k g_k^T) H^-1`` over
+:data:`~tracking.registration.clocks.BLOCKS` consecutive blocks of the walk (Liang & Zeger
+1986): blocks, not samples, because a walk's joint errors are correlated over seconds. Its 95 %
+bound takes Student's t with ``BLOCKS - 1`` degrees of freedom, as every bound here (a spread
+from four blocks is itself uncertain). The pair is refused when the offset is not determined or
+that bound exceeds the reach of the time refinement (the offset is then one of many optima);
+when it is within it but, times the person's walking speed, moves the person by more than the
+registration's use limit (:data:`~tracking.registration.quality.MAX_AT_PERSON_CI95_MM`, the
+limit of the degeneracy warning), the pair is kept with a warning.
 
 **A rival offset** (:func:`rival`): every candidate offset of the speed cross-correlation is
 refined locally and scored by the robust residual scale of its rigid fit, with the scale's
