@@ -180,7 +180,7 @@ noises = st.builds(
 
 # Every walking pace and the simulator's kinds of error at up to several times its levels, the
 # views sampled at different instants (b interpolated at a's, as the pipeline pairs them).
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(
     speed=st.floats(0.3, 1.5),
     heading=st.floats(-np.pi, np.pi),
@@ -217,10 +217,15 @@ def test_the_offset_of_a_straight_walk_or_a_circle_is_not_determined_and_of_an_e
         return u
 
     # Along a straight line at constant pace a time shift is a translation, along a circle a
-    # turn about its centre: whatever the noise lends the offset, it is not determined.
+    # turn about its centre: whatever the noise lends the offset, it is not determined (the
+    # pair is refused). Noise alone lends it nothing; biases that change as the person turns,
+    # when the two views' happen to point the same way, bend both views' paths alike and lend
+    # it a little, never enough.
     for world in (straight, circle):
         u = uncertainty(world)
-        assert not u.determined(60e6) and not np.isfinite(u.sd_ns), world.__name__
+        assert not u.determined(60e6), (world.__name__, u)
+        if not noise.view_bias:
+            assert not np.isfinite(u.sd_ns), (world.__name__, u)
     # A figure of eight, whose curvature changes sign, informs it beyond its noise; it
     # determines it within the use limit unless the views' biases change as the person turns
     # (a small eight at a slow pace under such biases may be warned or refused).
