@@ -119,7 +119,11 @@ def test_register_accept_and_fuse_sessions_with_it(
 
     def capturing_every_camera() -> bool:
         live = c.get("/api/rig/registration").json()
-        assert live["state"] == "capturing", live  # for 12 s: it cannot have ended yet
+        if live["state"] != "capturing":
+            # A starved test process may first look after the 12 s: the result must then
+            # hold every camera (checked below), not the progress.
+            assert live["state"] in ("done", "failed"), live
+            return True
         return set(live["progress"]["samples"]) == set(walk.streams)
 
     eventually(capturing_every_camera, "the capture's progress names every camera")

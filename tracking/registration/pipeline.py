@@ -59,6 +59,7 @@ from tracking.registration.extrinsics import Extrinsics, SensorExtrinsics
 from tracking.registration.floor import cam_to_floor, yaw_deg
 from tracking.registration.icp import neck_icp, refine
 from tracking.registration.offsets import (
+    T95,
     ClockEdge,
     ScoredOffset,
     grid_minimum,
@@ -394,15 +395,22 @@ def _check_offset(
         ],
     }  # fmt: skip
     reach_ns = config.refine_window_ms * 1e6
+    # The refusal's code and params word it in the user's language (web.rig.service_words).
+    params: dict[str, Any] = {}
     if unc is None:
         why: str | None = "the overlap gives no velocity to determine the clock offset from"
+        code = "offset_no_velocity"
     elif not unc.determined(reach_ns):
         why = unc.reason(reach_ns)
+        code = "offset_line_or_circle" if not np.isfinite(unc.sd_ns) else "offset_beyond_reach"
+        if np.isfinite(unc.sd_ns):
+            params = {"bound_ms": round(T95 * unc.sd_ns / 1e6), "reach_ms": round(reach_ns / 1e6)}
     else:
         # Candidates closer than twice the refinement's reach may share one optimum.
-        why = rival(best, scored, 2 * reach_ns)
+        why, code = rival(best, scored, 2 * reach_ns), "offset_rival"
     if why is not None or unc is None:
-        return PairFailed(res.sensor_a, res.sensor_b, str(why), len(res.pairs), refused=True)
+        return PairFailed(res.sensor_a, res.sensor_b, str(why), len(res.pairs), refused=True,
+                          code=code, params=params)  # fmt: skip
     q = res.quality
     q = replace(q, extra={**q.extra, "clock_offset": doc})
     if not unc.usable:
@@ -989,7 +997,7 @@ def _refuse_by_loops(
                                    None if sd_ms is None else sd_ms * 1e6))  # fmt: skip
     refused = loop_refusals(edges)
     return [
-        PairFailed(r.sensor_a, r.sensor_b, why, len(r.pairs), refused=True)
+        PairFailed(r.sensor_a, r.sensor_b, why, len(r.pairs), refused=True, code="offset_loop")
         if isinstance(r, PairRegistration)
         and (why := refused.get(frozenset((r.sensor_a, r.sensor_b)))) is not None
         else r

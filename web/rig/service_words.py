@@ -97,6 +97,26 @@ PAIR_FAILURES: dict[str, str] = {
     "icp_few_points": N_("ICP needs %(needed)s points per cloud, got %(a)s and %(b)s"),
     "icp_no_neighbours": N_("ICP found no neighbours within %(mm)s mm"),
     "icp_no_start": N_("ICP did not converge from any start"),
+    # Refused on estimated clocks: the overlap does not determine the clock offset.
+    "offset_no_velocity": N_("the overlap gives no velocity to determine the clock offset from"),
+    "offset_line_or_circle": N_(
+        "the overlap does not determine the clock offset: the walk both views share is, within "
+        "its noise, a straight line or a circle at constant pace; walk longer through both "
+        "views, a figure of eight"
+    ),
+    "offset_beyond_reach": N_(
+        "the overlap does not determine the clock offset: its 95 %% bound +-%(bound_ms)s ms "
+        "exceeds the +-%(reach_ms)s ms the time refinement searches; walk longer through both "
+        "views, a figure of eight"
+    ),
+    "offset_rival": N_(
+        "another clock offset fits the overlap as well as the chosen one; walk longer through "
+        "both views, along curves"
+    ),
+    "offset_loop": N_(
+        "its clock offset contradicts the loops of pairs through the other cameras, and no "
+        "loop that closes confirms it"
+    ),
 }
 
 #: A node's rejected answers (``tracking.services.poller``), by reason.

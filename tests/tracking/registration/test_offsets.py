@@ -87,6 +87,16 @@ def test_a_short_straight_overlap_is_refused_and_the_chain_goes_through_good_pai
     assert doc[0]["reason"] == refused[frozenset("ac")]
     failed = [p for p in reg.extrinsics.pairs if p.get("refused")]
     assert [(p["sensor_a"], p["sensor_b"]) for p in failed] == [("a", "c")]
+    # The refusal carries a code the rig page words in the user's language.
+    from web.i18n.catalog import speaking
+    from web.rig.service_words import PAIR_FAILURES, pair_failure_words
+
+    assert failed[0]["failed_code"] in PAIR_FAILURES, failed[0]
+    with speaking("de"):
+        german = pair_failure_words(failed[0])
+    assert german.startswith("die Überlappung bestimmt den Zeitversatz nicht"), german
+    with speaking("en"):
+        assert pair_failure_words(failed[0]) == failed[0]["failed"]
     save_extrinsics(tmp_path / "x.json", reg.extrinsics)
     assert load_extrinsics(tmp_path / "x.json").method["refused_pairs"] == doc
     assert reg.chains["c"].path == ("c", "b", "a")
