@@ -105,10 +105,11 @@ def render(
 
 
 def user_language(request: Request) -> str | None:
-    """The logged-in user's language (``None``: no login or none chosen)."""
+    """The logged-in user's language (``None``: none chosen); before a login (the login page)
+    the one the browser asks for (``Accept-Language``)."""
     login = getattr(request.state, "login", None)
     if login is None:
-        return None
+        return catalog.browser_language(request.headers.get("accept-language"))
     with Session(request.app.state.engine) as session:
         row = session.get(UserLanguage, login.user.id)
     return row.language if row is not None else None

@@ -178,3 +178,35 @@ def test_the_console_lifts_a_lockout(settings: Settings, clock: Clock) -> None:
     admin = login(app, "ada")
     audit = admin.get("/api/audit", params={"entity": "login_throttle"}).json()["data"]
     assert audit[0]["action"] == "unlock" and audit[0]["username"].startswith("(console: ")
+
+
+def test_the_login_page_speaks_the_browsers_language(settings: Settings, clock: Clock) -> None:
+    app = make_app(settings, clock)
+    german = TestClient(app, headers={"Accept-Language": "de-DE,de;q=0.9,en;q=0.8"})
+    page = german.get("/login")
+    assert page.status_code == 200 and "<h1>Anmelden</h1>" in page.text, page.text
+    csrf = german.cookies["ergotrack_login_csrf"]
+    form = {"username": "eva", "password": "wrong password", "csrf_token": csrf}
+    wrong = german.post("/login", data=form, follow_redirects=False)
+    assert wrong.status_code == 401 and "Benutzername oder Passwort falsch" in wrong.text
+    expired = german.post("/login", data={**form, "csrf_token": "x"}, follow_redirects=False)
+    assert expired.status_code == 403 and "Anmeldeformular ist abgelaufen" in expired.text
+    for _ in range(4):  # the throttle's own message, too
+        german.post("/login", data=form, follow_redirects=False)
+    held = german.post("/login", data=form, follow_redirects=False)
+    assert held.status_code == 429 and "zu viele fehlgeschlagene Anmeldungen" in held.text
+    # English, or a language not offered, or none: English.
+    for header in ({"Accept-Language": "en-GB"}, {"Accept-Language": "fr, *;q=0.1"}, {}):
+        english = TestClient(app, headers=header).get("/login")
+        assert "<h1>Log in</h1>" in english.text, header
+
+
+def test_the_browsers_language_is_read_by_its_q_values() -> None:
+    from web.i18n.catalog import browser_language
+
+    assert browser_language("de-DE,de;q=0.9,en;q=0.8") == "de"
+    assert browser_language("en;q=0.5, de;q=0.9") == "de"
+    assert browser_language("fr-FR, en;q=0.3, de;q=0") == "en"
+    assert browser_language("de;q=abc, en") == "en"
+    assert browser_language("fr") is None and browser_language(None) is None
+    assert browser_language("") is None

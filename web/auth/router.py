@@ -19,6 +19,7 @@ from web.auth.throttle import LoginThrottle, TooManyAttempts
 from web.deps import LOGGED_IN, SESSION_COOKIE, AdminUser, CurrentLogin, SessionDep, SettingsDep
 from web.errors import Invalid, NotAuthenticated, NotFound
 from web.forms import form_fields, parse
+from web.i18n.catalog import N_, browser_language, use
 from web.i18n.catalog import gettext as _
 from web.pages import redirect, render, submit
 from web.schemas import MAX_ID, Page
@@ -26,7 +27,8 @@ from web.settings import Settings
 
 #: Login form CSRF (before there is a login): a random cookie echoed by the form.
 LOGIN_CSRF_COOKIE = "ergotrack_login_csrf"
-BAD_LOGIN = "wrong user name or password"
+BAD_LOGIN = N_("wrong user name or password")
+EXPIRED_LOGIN_FORM = N_("the login form expired; please log in again")
 
 public = APIRouter(include_in_schema=False)
 api_public = APIRouter(prefix="/api/auth", tags=["auth"])
@@ -90,12 +92,14 @@ def login_form(request: Request, settings: SettingsDep, next: str = "/") -> Resp
 
 @public.post("/login", response_class=HTMLResponse)
 async def login_submit(request: Request, session: SessionDep, settings: SettingsDep) -> Response:
+    # Nobody is logged in yet: messages (the throttle's too) in the browser's language.
+    use(browser_language(request.headers.get("accept-language")))
     form = await request.form()
     values = form_fields(form, skip=("password",))
     next_url = _safe_next(values.get("next"))
     context = {"next": next_url, "login_csrf": request.cookies.get(LOGIN_CSRF_COOKIE, "")}
     if not same_token(values.get("csrf_token"), request.cookies.get(LOGIN_CSRF_COOKIE)):
-        message = "the login form expired; please log in again"
+        message = _(EXPIRED_LOGIN_FORM)
         return render(request, "login.html", {**context, "message": message}, status=403)
     password = form.get("password")
     username = values.get("username", "")
@@ -109,7 +113,7 @@ async def login_submit(request: Request, session: SessionDep, settings: Settings
         refused.headers.update(exc.headers)
         return refused
     if user is None:
-        ctx = {**context, "message": BAD_LOGIN, "username": username}
+        ctx = {**context, "message": _(BAD_LOGIN), "username": username}
         return render(request, "login.html", ctx, status=401)
     token, _login = service.start_login(
         session, user, settings.session_hours, settings.session_max_hours

@@ -58,6 +58,27 @@ def ngettext(singular: str, plural: str, n: int) -> str:
     return translations(_language.get()).ngettext(singular, plural, n)
 
 
+def browser_language(accept_language: str | None) -> str | None:
+    """The offered language (:data:`LANGUAGES`) a browser's ``Accept-Language`` header asks
+    for first by its q-values (RFC 9110, section 12.5.4; ``de-DE`` asks for ``de``), ``None``
+    when it asks for none of them: the language of pages no user is logged in to."""
+    ranked = []
+    for i, part in enumerate((accept_language or "").split(",")):
+        tag, _sep, params = part.partition(";")
+        q = 1.0
+        for param in params.split(";"):
+            key, _eq, value = param.strip().partition("=")
+            if key.strip().lower() == "q":
+                try:
+                    q = float(value)
+                except ValueError:
+                    q = 0.0
+        primary = tag.strip().split("-")[0].lower()
+        if primary and q > 0:
+            ranked.append((-q, i, primary))
+    return next((lang for _q, _i, lang in sorted(ranked) if lang in LANGUAGES), None)
+
+
 def current() -> str:
     return _language.get()
 
