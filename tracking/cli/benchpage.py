@@ -285,6 +285,11 @@ def _fusion() -> list[Figure]:
         Figure("ours: id switches, two workers (every seed)",
                at("two_workers", "ours", "id_switches"), None, ("==", 0.0), digits=0,
                judge="max"),
+        *(Figure(f"ours: bone-length SD within a person, largest bone, {who.replace('_', ' ')} "
+                 "(every seed; baseline: ours_causal)",
+                 at("bone_sd_mm_max", who, "ours"), at("bone_sd_mm_max", who, "ours_causal"),
+                 ("<", 5.0), "mm", judge="max")
+          for who in ("one_worker", "two_workers")),
         Figure("offline fusion, 6 sensors x 1 person (CPU s per hour; baseline tick by tick)",
                at("offline_seconds_per_hour", "6_sensors_1_person"),
                at("offline_seconds_per_hour", "tick_by_tick", "6_sensors_1_person"),
